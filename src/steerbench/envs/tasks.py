@@ -1,0 +1,254 @@
+"""The three robosuite manipulation tasks behind the Gymnasium API.
+
+One :class:`ManipulationEnv` wraps one robosuite environment that is built once
+and reset cheaply (``hard_reset=False``): a hard reset rebuilds the MuJoCo model
+and swaps ``env.sim`` for a new object, which costs ~0.2 s and invalidates every
+cached handle, while a soft reset costs a few milliseconds and still re-samples
+object placement.
+
+Observations are robomimic's low-dim keys, flattened in :data:`OBS_KEYS` order::
+
+    robot0_eef_pos (3) | robot0_eef_quat (4, xyzw) | robot0_gripper_qpos (2) | object (task)
+
+where ``object`` is robosuite's ``object-state`` (10-D for Lift, 14-D for Can and
+Square), giving 19-, 23- and 23-D vectors, the same as robomimic's low-dim
+datasets.  :meth:`ManipulationEnv.obs_dict` returns the keyed form.
+
+Seeding: robosuite's task classes do not forward ``seed=`` to their base class,
+but every source of reset randomness (the object placement samplers and the
+robot's initial joint noise) draws from one ``numpy.random.Generator``,
+``env.rng``, that the samplers keep a reference to.  ``reset(seed=s)`` therefore
+re-seeds that generator *in place* (replacing the object would leave the
+samplers on the old one), which makes the episode a function of ``s`` and the
+actions alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+# Headless: robosuite must not try to open a window or an EGL context.
+os.environ.setdefault("MUJOCO_GL", "disable")
+
+OBS_KEYS: tuple[str, ...] = ("robot0_eef_pos", "robot0_eef_quat", "robot0_gripper_qpos", "object")
+ACTION_MODES: tuple[str, ...] = ("osc_pose", "position")
+ACTION_DIMS: dict[str, int] = {"osc_pose": 7, "position": 4}
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """What differs between the tasks: robosuite's class and keyword arguments."""
+
+    robosuite_name: str
+    object_dim: int
+    default_horizon: int
+    robosuite_kwargs: tuple[tuple[str, Any], ...] = ()
+
+
+TASKS: dict[str, TaskSpec] = {
+    "lift": TaskSpec("Lift", object_dim=10, default_horizon=100),
+    "can": TaskSpec("PickPlaceCan", object_dim=14, default_horizon=300),
+    "square": TaskSpec("NutAssemblySquare", object_dim=14, default_horizon=400),
+}
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines an environment instance; ``config.yaml``'s ``env`` block."""
+
+    task: str = "lift"
+    action_mode: str = "osc_pose"
+    horizon: int | None = None  # None: the task's default_horizon
+    randomize_init: bool = True
+    fixed_init_seed: int = 0  # the initial state used when randomize_init is false
+    control_freq: int = 20
+
+    def __post_init__(self) -> None:
+        if self.task not in TASKS:
+            raise ValueError(f"env.task: expected one of {sorted(TASKS)}, got {self.task!r}")
+        if self.action_mode not in ACTION_MODES:
+            raise ValueError(f"env.action_mode: expected one of {list(ACTION_MODES)}, got {self.action_mode!r}")
+        if self.horizon is not None and self.horizon < 1:
+            raise ValueError(f"env.horizon: expected a positive integer, got {self.horizon!r}")
+
+    @property
+    def resolved_horizon(self) -> int:
+        return self.horizon if self.horizon is not None else TASKS[self.task].default_horizon
+
+    def replace(self, **changes: Any) -> "EnvConfig":
+        return dataclasses.replace(self, **changes)
+
+
+def controller_config(action_mode: str) -> dict:
+    """robosuite's composite controller config for the Panda, in the given action mode.
+
+    ``osc_pose`` is robosuite's default Panda OSC (delta position 5 cm and delta
+    axis-angle 0.5 rad per unit input); ``position`` swaps the arm to OSC_POSITION,
+    which holds the initial orientation, so a 3-D input moves the gripper without
+    tilting it (the paper's SpaceMouse-style human experiments).
+    """
+    from robosuite.controllers import load_composite_controller_config
+
+    config = load_composite_controller_config(controller="BASIC", robot="Panda")
+    # The BASIC composite lists parts the Panda does not have (left arm, torso,
+    # base...); robosuite warns about each on every reset, so keep only the arm.
+    config["body_parts"] = {"right": config["body_parts"]["right"]}
+    if action_mode == "position":
+        arm = config["body_parts"]["right"]
+        arm["type"] = "OSC_POSITION"
+        arm["output_max"] = arm["output_max"][:3]
+        arm["output_min"] = arm["output_min"][:3]
+        arm.pop("orientation_limits", None)
+        arm.pop("uncouple_pos_ori", None)
+    return config
+
+
+def quiet_robosuite() -> None:
+    """robosuite logs INFO lines (controller files, missing macros) on every build."""
+    import logging
+
+    logging.getLogger("robosuite_logs").setLevel(logging.WARNING)
+
+
+def make_robosuite(config: EnvConfig):
+    """The bare robosuite environment that :class:`ManipulationEnv` wraps."""
+    import robosuite
+
+    quiet_robosuite()
+
+    spec = TASKS[config.task]
+    return robosuite.make(
+        spec.robosuite_name,
+        robots="Panda",
+        controller_configs=controller_config(config.action_mode),
+        has_renderer=False,
+        has_offscreen_renderer=False,
+        use_camera_obs=False,
+        use_object_obs=True,
+        reward_shaping=False,
+        control_freq=config.control_freq,
+        # The wrapper owns the horizon (it reports truncation); robosuite must not
+        # stop stepping on its own.
+        horizon=10**9,
+        ignore_done=True,
+        hard_reset=False,
+        **dict(spec.robosuite_kwargs),
+    )
+
+
+class ManipulationEnv(gym.Env):
+    """A robosuite task with sparse reward 1 on success, ending on success or at the horizon."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: EnvConfig | None = None, **overrides: Any):
+        config = (config or EnvConfig()).replace(**overrides) if overrides else (config or EnvConfig())
+        self.config = config
+        self.task = config.task
+        self.horizon = config.resolved_horizon
+        self.sim_env = make_robosuite(config)
+        self._needed = self._enable_only_needed_observables()
+        obs_dim = sum(3 if k == "robot0_eef_pos" else 4 if k == "robot0_eef_quat" else 2 for k in OBS_KEYS[:3])
+        obs_dim += TASKS[config.task].object_dim
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(ACTION_DIMS[config.action_mode],), dtype=np.float32)
+        self._raw_obs: dict[str, np.ndarray] = {}
+        self._t = 0
+        self._needs_reset = True
+
+    # -- robosuite plumbing -------------------------------------------------
+
+    def _enable_only_needed_observables(self) -> set[str]:
+        """Turn off robosuite observables nothing here reads (joint sin/cos, velocities...).
+
+        robosuite computes every enabled observable at every step; the low-dim keys
+        need only the end-effector pose, the gripper and the object state.
+        """
+        env = self.sim_env
+        needed = {"robot0_eef_pos", "robot0_eef_quat", "robot0_gripper_qpos", "object-state"}
+        for name, observable in env._observables.items():
+            modality = observable.modality
+            keep = name in needed or (modality == "object")  # object-state is built from these
+            if not keep:
+                env.modify_observable(name, "enabled", False)
+                env.modify_observable(name, "active", False)
+        return needed
+
+    def _seed_sim(self, seed: int | None) -> None:
+        if not self.config.randomize_init:
+            seed = self.config.fixed_init_seed
+        elif seed is None:
+            return  # keep drawing from the current stream
+        fresh = np.random.default_rng(seed)
+        # In place: the placement samplers hold a reference to this very Generator.
+        self.sim_env.rng.bit_generator.state = fresh.bit_generator.state
+
+    # -- Gymnasium API --------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._seed_sim(seed)
+        self.sim_env.reset()
+        # robosuite's reset observation has the object-relative terms (object to
+        # end-effector) zeroed, because the gripper-pose sensor they read from the
+        # observation cache has not run yet; a second read fills them in.
+        self._raw_obs = self.sim_env._get_observations(force_update=True)
+        self._t = 0
+        self._needs_reset = False
+        return self._flat_obs(), {"success": False}
+
+    def step(self, action):
+        if self._needs_reset:
+            raise RuntimeError("step() called before reset() or after the episode ended; call reset() first")
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(f"action: expected shape {self.action_space.shape}, got {action.shape}")
+        self._raw_obs, _, _, _ = self.sim_env.step(np.clip(action, -1.0, 1.0))
+        self._t += 1
+        success = bool(self.sim_env._check_success())
+        terminated = success
+        truncated = (not success) and self._t >= self.horizon
+        self._needs_reset = terminated or truncated
+        return self._flat_obs(), float(success), terminated, truncated, {"success": success}
+
+    # -- observations and privileged state -------------------------------------
+
+    def obs_dict(self) -> dict[str, np.ndarray]:
+        """The current observation as robomimic's low-dim keys (float64, copies)."""
+        raw = self._raw_obs
+        return {
+            "robot0_eef_pos": np.array(raw["robot0_eef_pos"], dtype=np.float64),
+            "robot0_eef_quat": np.array(raw["robot0_eef_quat"], dtype=np.float64),
+            "robot0_gripper_qpos": np.array(raw["robot0_gripper_qpos"], dtype=np.float64),
+            "object": np.array(raw["object-state"], dtype=np.float64),
+        }
+
+    def _flat_obs(self) -> np.ndarray:
+        return flatten_obs(self.obs_dict())
+
+    def sim_state(self) -> np.ndarray:
+        """MuJoCo's flattened state (robomimic's ``states`` dataset)."""
+        return np.array(self.sim_env.sim.get_state().flatten())
+
+    @property
+    def elapsed_steps(self) -> int:
+        return self._t
+
+    def close(self) -> None:
+        self.sim_env.close()
+
+
+def flatten_obs(obs: dict[str, np.ndarray]) -> np.ndarray:
+    """Flatten a keyed low-dim observation (or a batch of them) in :data:`OBS_KEYS` order."""
+    return np.concatenate([np.asarray(obs[k]) for k in OBS_KEYS], axis=-1).astype(np.float32)
+
+
+def make_env(task: str, **kwargs: Any) -> ManipulationEnv:
+    """Build one task's environment: ``make_env("lift", action_mode="position")``."""
+    return ManipulationEnv(EnvConfig(task=task, **kwargs))
