@@ -1,0 +1,28 @@
+# steerbench: the STEER paper's pipeline.  `snakemake --cores 2` runs the whole
+# DAG at the scale config.yaml names (smoke by default); `snakemake -n` lists it.
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config.yaml"
+
+
+# Fails before any job runs, naming the offending key.
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    task="|".join(ALL_TASKS),
+
+
+include: "workflow/rules/demos.smk"
+
+
+rule all:
+    input:
+        demo_files(),
+    default_target: True

@@ -1,0 +1,162 @@
+"""The ``steerbench`` command that every Snakemake rule calls.
+
+    steerbench demos --task lift --config config.yaml --out results/smoke/demos/lift.hdf5
+    steerbench scripted-eval --task square --episodes 50
+    steerbench check-demos path/to/low_dim.hdf5 --task can
+
+Each subcommand takes its settings either as ``--settings JSON`` (what the
+rules pass: the resolved config block) or from ``--config FILE [--scale S]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .config import (
+    ConfigError,
+    demo_block_for_task,
+    demo_job_from_settings,
+    env_block_for_task,
+    load_config_file,
+    parse_settings,
+    resolve_scale,
+)
+from .envs.tasks import ACTION_DIMS, OBS_KEYS, TASKS
+
+
+def _settings(args: argparse.Namespace) -> dict:
+    """The job's settings: ``--settings`` JSON, or the ``--config`` file resolved at ``--scale``."""
+    if args.settings is not None:
+        return parse_settings(args.settings)
+    resolved = resolve_scale(load_config_file(args.config), args.scale)
+    return {"env": env_block_for_task(resolved, args.task), "demos": demo_block_for_task(resolved, args.task)}
+
+
+def _add_settings_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--task", required=True, choices=sorted(TASKS))
+    parser.add_argument("--settings", help="resolved settings as JSON (what the Snakemake rules pass)")
+    parser.add_argument("--config", default="config.yaml", help="config file, when --settings is not given")
+    parser.add_argument("--scale", help="scale block of --config to apply (default: its 'scale:')")
+
+
+def obs_dims_for(task: str) -> dict[str, int]:
+    return dict(zip(OBS_KEYS, (3, 4, 2, TASKS[task].object_dim)))
+
+
+def cmd_demos(args: argparse.Namespace) -> int:
+    from .data.demos import import_demos
+    from .data.scripted_demos import make_demo_file
+
+    job = demo_job_from_settings(_settings(args))
+    if job.env.task != args.task:
+        raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
+    if job.demos.source == "file":
+        transitions = import_demos(
+            job.demos.file, args.out, obs_dims_for(args.task), ACTION_DIMS[job.env.action_mode]
+        )
+        print(f"[demos {args.task}] imported {job.demos.file}: {transitions.num_episodes} episodes, "
+              f"{len(transitions)} transitions -> {args.out}")
+        return 0
+    make_demo_file(job, args.out)
+    return 0
+
+
+def cmd_scripted_eval(args: argparse.Namespace) -> int:
+    """Success rate of a scripted expert over seeded episodes (not a test: a measurement)."""
+    from .config import dataclass_from_mapping
+    from .envs.scripted import ExpertNoise, make_expert, rollout
+    from .envs.tasks import EnvConfig, ManipulationEnv
+
+    env_config = EnvConfig(task=args.task, action_mode=args.action_mode, randomize_init=not args.fixed_init)
+    noise = dataclass_from_mapping(
+        ExpertNoise, {"action_std": args.action_std, "wrong_mode_prob": args.wrong_mode_prob}, "noise"
+    )
+    env = ManipulationEnv(env_config)
+    expert = make_expert(env, noise=noise, seed=args.seed)
+    successes, lengths = [], []
+    start = time.perf_counter()
+    for i in range(args.episodes):
+        episode = rollout(env, expert, seed=args.seed + i)
+        successes.append(episode["success"])
+        lengths.append(len(episode["actions"]))
+        print(f"episode {i + 1}/{args.episodes}: {'success' if episode['success'] else 'FAILURE'} "
+              f"in {lengths[-1]} steps (running success {np.mean(successes):.1%})", flush=True)
+    wall = time.perf_counter() - start
+    result = {
+        "task": args.task,
+        "action_mode": args.action_mode,
+        "episodes": args.episodes,
+        "success_rate": float(np.mean(successes)),
+        "mean_length": float(np.mean(lengths)),
+        "mean_length_successful": float(np.mean([n for n, s in zip(lengths, successes) if s])) if any(successes) else None,
+        "env_steps_per_s": float(sum(lengths) / wall),
+        "wall_s": wall,
+        "action_std": args.action_std,
+        "wrong_mode_prob": args.wrong_mode_prob,
+    }
+    print(json.dumps(result, indent=2))
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
+    return 0 if result["success_rate"] >= args.min_success else 1
+
+
+def cmd_check_demos(args: argparse.Namespace) -> int:
+    from .data.demos import load_demos
+
+    transitions = load_demos(args.path, obs_dims=obs_dims_for(args.task), action_dim=args.action_dim)
+    print(f"{args.path}: {transitions.num_episodes} episodes, {len(transitions)} transitions, "
+          f"obs {transitions.observations.shape[1]}-D, actions {transitions.actions.shape[1]}-D, "
+          f"{int(transitions.terminals.sum())} successful endings")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="steerbench", description=__doc__.split("\n\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    demos = commands.add_parser("demos", help="make (or import) one task's demonstrations")
+    _add_settings_arguments(demos)
+    demos.add_argument("--out", required=True, help="HDF5 file to write (robomimic layout)")
+    demos.set_defaults(func=cmd_demos)
+
+    scripted = commands.add_parser("scripted-eval", help="measure a scripted expert's success rate")
+    scripted.add_argument("--task", required=True, choices=sorted(TASKS))
+    scripted.add_argument("--episodes", type=int, default=50)
+    scripted.add_argument("--seed", type=int, default=1000, help="episode i uses seed + i")
+    scripted.add_argument("--action-mode", default="osc_pose", choices=sorted(ACTION_DIMS))
+    scripted.add_argument("--fixed-init", action="store_true", help="fixed instead of randomised initial poses")
+    scripted.add_argument("--action-std", type=float, default=0.0)
+    scripted.add_argument("--wrong-mode-prob", type=float, default=0.0)
+    scripted.add_argument("--min-success", type=float, default=0.0, help="exit 1 below this success rate")
+    scripted.add_argument("--out", help="also write the result as JSON here")
+    scripted.set_defaults(func=cmd_scripted_eval)
+
+    check = commands.add_parser("check-demos", help="validate a robomimic low_dim HDF5 against a task")
+    check.add_argument("path")
+    check.add_argument("--task", required=True, choices=sorted(TASKS))
+    check.add_argument("--action-dim", type=int, default=None)
+    check.set_defaults(func=cmd_check_demos)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as error:
+        print(f"steerbench {args.command}: configuration error: {error}", file=sys.stderr)
+        return 2
+    except ValueError as error:  # bad data files (DemoFileError) and bad values
+        print(f"steerbench {args.command}: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

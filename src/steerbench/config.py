@@ -1,0 +1,183 @@
+"""Typed configuration: the one place that says what each setting is.
+
+``config.yaml`` (checked by ``workflow/schemas/config.schema.yaml`` before any
+job runs) is the source of the values; the Snakemake rules hand each CLI
+subcommand the resolved block it needs as JSON (``--settings``), and
+:func:`settings_from_mapping` turns that into these dataclasses, refusing
+unknown keys and wrong types with a message naming the field.  Calling the CLI
+by hand works the same way, or with ``--config config.yaml --scale lite``.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .envs.scripted import ExpertNoise
+from .envs.tasks import EnvConfig
+
+
+class ConfigError(ValueError):
+    """A configuration value that is missing, unknown or of the wrong type."""
+
+
+@dataclass(frozen=True)
+class DemoConfig:
+    """``demos:`` block: how the warm-start demonstrations are made or where they come from."""
+
+    source: str = "scripted"  # "scripted" or "file"
+    file: str | None = None  # the robomimic low_dim HDF5 to use when source is "file"
+    n_episodes: int = 25  # successful episodes kept (the paper warm-starts with 25)
+    seed: int = 0  # episode i is reset with seed + i
+    max_attempts: int = 100  # give up after this many episodes beyond n_episodes that failed
+    noise: ExpertNoise = field(default_factory=ExpertNoise)
+
+    def __post_init__(self) -> None:
+        if self.source not in ("scripted", "file"):
+            raise ConfigError(f"demos.source: expected 'scripted' or 'file', got {self.source!r}")
+        if self.source == "file" and not self.file:
+            raise ConfigError("demos.file: source is 'file', so a path to a robomimic low_dim HDF5 is required")
+        if self.n_episodes < 1:
+            raise ConfigError(f"demos.n_episodes: expected a positive integer, got {self.n_episodes}")
+
+
+@dataclass(frozen=True)
+class DemoJob:
+    """What one ``steerbench demos`` call needs: the task's environment and the demo settings."""
+
+    env: EnvConfig
+    demos: DemoConfig
+
+
+def _check_type(value: Any, annotation: Any, where: str) -> Any:
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        options = typing.get_args(annotation)
+        if value is None and type(None) in options:
+            return None
+        errors = []
+        for option in options:
+            if option is type(None):
+                continue
+            try:
+                return _check_type(value, option, where)
+            except ConfigError as error:
+                errors.append(str(error))
+        raise ConfigError(errors[0])
+    if dataclasses.is_dataclass(annotation):
+        return dataclass_from_mapping(annotation, value, where)
+    if annotation is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if annotation is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where}: expected a number, got {value!r}")
+        return float(value)
+    if annotation is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where}: expected a string, got {value!r}")
+        return value
+    return value
+
+
+def dataclass_from_mapping(cls: type, mapping: Any, where: str) -> Any:
+    """Build dataclass ``cls`` from a mapping, naming ``where.field`` in every error."""
+    if not isinstance(mapping, dict):
+        raise ConfigError(f"{where}: expected a mapping, got {mapping!r}")
+    hints = typing.get_type_hints(cls)
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(mapping) - known)
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(known)}")
+    values = {name: _check_type(value, hints[name], f"{where}.{name}") for name, value in mapping.items()}
+    try:
+        return cls(**values)
+    except (ValueError, TypeError) as error:
+        message = str(error)
+        raise ConfigError(message if message.startswith(where.split(".")[0]) else f"{where}: {message}") from None
+
+
+def deep_merge(base: dict, override: dict) -> dict:
+    """``base`` with ``override`` merged in, recursively (a scale block over the defaults)."""
+    merged = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = deep_merge(merged[key], value)
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+def resolve_scale(config: dict, scale: str | None = None) -> dict:
+    """The config with ``scales[<scale>]`` merged over the top-level blocks (mirrors common.smk)."""
+    scale = scale or config.get("scale", "smoke")
+    scales = config.get("scales", {})
+    if scale not in scales:
+        raise ConfigError(f"scale: expected one of {sorted(scales)}, got {scale!r}")
+    resolved = deep_merge({k: v for k, v in config.items() if k != "scales"}, scales[scale])
+    resolved["scale"] = scale
+    return resolved
+
+
+def env_block_for_task(resolved: dict, task: str) -> dict:
+    """The ``env:`` block with the per-task horizon picked out."""
+    env = dict(resolved["env"])
+    horizons = env.pop("horizon", {}) or {}
+    return {**env, "task": task, "horizon": horizons.get(task)}
+
+
+def demo_block_for_task(resolved: dict, task: str) -> dict:
+    demos = dict(resolved["demos"])
+    files = demos.pop("files", {}) or {}
+    demos["file"] = files.get(task)
+    demos["source"] = "file" if demos["file"] else "scripted"
+    return demos
+
+
+def demo_job_from_settings(settings: dict, where: str = "--settings") -> DemoJob:
+    if not isinstance(settings, dict) or set(settings) != {"env", "demos"}:
+        raise ConfigError(f"{where}: expected a mapping with keys 'env' and 'demos'")
+    env = dataclass_from_mapping(EnvConfig, settings["env"], "env")
+    demos = dataclass_from_mapping(DemoConfig, settings["demos"], "demos")
+    return DemoJob(env=env, demos=demos)
+
+
+def load_config_file(path: str | Path) -> dict:
+    path = Path(path)
+    try:
+        with open(path) as handle:
+            config = yaml.safe_load(handle)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{path}: not valid YAML ({error})") from None
+    if not isinstance(config, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    return config
+
+
+def parse_settings(text: str) -> dict:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ConfigError(f"--settings: not valid JSON ({error})") from None
+
+
+def to_jsonable(obj: Any) -> Any:
+    """A dataclass (nested) as plain JSON-able values, for run records."""
+    if dataclasses.is_dataclass(obj):
+        return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    return obj

@@ -1,0 +1,1 @@
+"""Demonstrations in robomimic HDF5 layout: writer, reader, scripted demo collection."""

@@ -1,0 +1,85 @@
+"""Make the warm-start demonstrations: scripted-expert episodes, only the successful ones."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..config import DemoJob, to_jsonable
+from ..envs.scripted import make_expert, rollout
+from ..envs.tasks import TASKS, ManipulationEnv
+from ..provenance import provenance
+from .demos import write_demos
+
+
+class NotEnoughDemos(RuntimeError):
+    pass
+
+
+def collect_demos(job: DemoJob, log=print) -> tuple[list[dict], dict]:
+    """Roll out the scripted expert until ``n_episodes`` successes; returns them and a summary.
+
+    Episode ``i`` is reset with seed ``demos.seed + i``, so the file is a pure
+    function of the config.  Failed episodes are counted and dropped.
+    """
+    env = ManipulationEnv(job.env)
+    expert = make_expert(env, noise=job.demos.noise, seed=job.demos.seed)
+    kept, attempts, failures = [], 0, 0
+    start = time.perf_counter()
+    while len(kept) < job.demos.n_episodes:
+        if failures > job.demos.max_attempts:
+            raise NotEnoughDemos(
+                f"demos: only {len(kept)} of {job.demos.n_episodes} {job.env.task} episodes succeeded "
+                f"after {attempts} attempts (demos.max_attempts = {job.demos.max_attempts}); "
+                "lower demos.noise or raise demos.max_attempts"
+            )
+        episode = rollout(env, expert, seed=job.demos.seed + attempts)
+        attempts += 1
+        if episode["success"]:
+            kept.append(episode)
+        else:
+            failures += 1
+        log(
+            f"[demos {job.env.task}] episode {attempts}: {'success' if episode['success'] else 'failure'} "
+            f"in {len(episode['actions'])} steps; kept {len(kept)}/{job.demos.n_episodes}"
+        )
+    env.close()
+    summary = {
+        "attempts": attempts,
+        "successes": len(kept),
+        "success_rate": len(kept) / attempts,
+        "mean_length": sum(len(e["actions"]) for e in kept) / len(kept),
+        "wall_s": time.perf_counter() - start,
+    }
+    return kept, summary
+
+
+def env_args(job: DemoJob, summary: dict) -> dict:
+    """robomimic's ``env_args`` (env_name, type 1 = robosuite, env_kwargs) plus our provenance."""
+    return {
+        "env_name": TASKS[job.env.task].robosuite_name,
+        "type": 1,
+        "env_kwargs": {
+            "robots": ["Panda"],
+            "control_freq": job.env.control_freq,
+            "reward_shaping": False,
+            "use_object_obs": True,
+            "action_mode": job.env.action_mode,
+        },
+        "steerbench": {
+            "env": to_jsonable(job.env),
+            "demos": to_jsonable(job.demos),
+            "summary": summary,
+            **provenance(),
+        },
+    }
+
+
+def make_demo_file(job: DemoJob, out: str | Path, log=print) -> dict:
+    episodes, summary = collect_demos(job, log=log)
+    write_demos(out, episodes, env_args(job, summary))
+    log(
+        f"[demos {job.env.task}] wrote {out}: {summary['successes']} episodes, scripted success rate "
+        f"{summary['success_rate']:.1%} over {summary['attempts']} attempts, {summary['wall_s']:.1f} s"
+    )
+    return summary

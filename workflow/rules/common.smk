@@ -1,0 +1,51 @@
+# Shared helpers: the resolved scale, target lists and path helpers (wildcard
+# constraints live in the Snakefile: the linter wants rules and functions apart).
+import copy
+import json
+
+
+def _deep_merge(base, override):
+    # Mirrors steerbench.config.deep_merge (a scale block merged over the defaults).
+    merged = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _deep_merge(merged[key], value)
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+ALL_TASKS = ("lift", "can", "square")
+SCALE = config["scale"]
+CFG = _deep_merge({k: v for k, v in config.items() if k != "scales"}, config["scales"][SCALE])
+TASKS = CFG["tasks"]
+RESULTS = f"results/{SCALE}"
+
+
+def demo_files():
+    return expand(f"{RESULTS}/demos/{{task}}.hdf5", task=TASKS)
+
+
+def env_settings(task):
+    env = dict(CFG["env"])
+    horizons = env.pop("horizon")
+    return {**env, "task": task, "horizon": horizons.get(task)}
+
+
+def demo_settings(task):
+    demos = dict(CFG["demos"])
+    files = demos.pop("files")
+    demos["file"] = files.get(task)
+    demos["source"] = "file" if demos["file"] else "scripted"
+    return demos
+
+
+def demo_job_json(wildcards):
+    """The resolved settings `steerbench demos --settings` takes, as JSON."""
+    return json.dumps({"env": env_settings(wildcards.task), "demos": demo_settings(wildcards.task)})
+
+
+def user_demo_file(wildcards):
+    """A user's own robomimic HDF5 for this task, when config names one."""
+    path = demo_settings(wildcards.task)["file"]
+    return [path] if path else []

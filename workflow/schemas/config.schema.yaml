@@ -1,0 +1,88 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: steerbench config.yaml
+description: >
+  The pipeline configuration.  Top-level blocks hold defaults; each entry of
+  `scales` overrides some of them.  Unknown keys are refused everywhere, so a
+  typo fails before any job runs.
+type: object
+additionalProperties: false
+required: [scale, tasks, env, demos, scales]
+
+$defs:
+  task_name:
+    type: string
+    enum: [lift, can, square]
+  per_task_horizon:
+    type: object
+    additionalProperties: false
+    properties:
+      lift: {type: integer, minimum: 1}
+      can: {type: integer, minimum: 1}
+      square: {type: integer, minimum: 1}
+  env:
+    type: object
+    additionalProperties: false
+    properties:
+      action_mode: {type: string, enum: [osc_pose, position]}
+      randomize_init: {type: boolean}
+      fixed_init_seed: {type: integer, minimum: 0}
+      control_freq: {type: integer, minimum: 1}
+      horizon: {$ref: "#/$defs/per_task_horizon"}
+  noise:
+    type: object
+    additionalProperties: false
+    properties:
+      action_std: {type: number, minimum: 0}
+      wrong_mode_prob: {type: number, minimum: 0, maximum: 1}
+      wrong_mode_steps: {type: integer, minimum: 1}
+  demo_file:
+    type: [string, "null"]
+    description: path to a robomimic low_dim HDF5, or null for scripted demonstrations
+  demos:
+    type: object
+    additionalProperties: false
+    properties:
+      n_episodes: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      max_attempts: {type: integer, minimum: 0}
+      noise: {$ref: "#/$defs/noise"}
+      files:
+        type: object
+        additionalProperties: false
+        properties:
+          lift: {$ref: "#/$defs/demo_file"}
+          can: {$ref: "#/$defs/demo_file"}
+          square: {$ref: "#/$defs/demo_file"}
+  overrides:
+    type: object
+    additionalProperties: false
+    properties:
+      tasks: {$ref: "#/properties/tasks"}
+      env: {$ref: "#/$defs/env"}
+      demos: {$ref: "#/$defs/demos"}
+
+properties:
+  scale:
+    type: string
+    enum: [smoke, lite, paper]
+  tasks:
+    type: array
+    items: {$ref: "#/$defs/task_name"}
+    minItems: 1
+    uniqueItems: true
+  env:
+    allOf:
+      - {$ref: "#/$defs/env"}
+      - required: [action_mode, randomize_init, fixed_init_seed, control_freq, horizon]
+  demos:
+    allOf:
+      - {$ref: "#/$defs/demos"}
+      - required: [n_episodes, seed, max_attempts, noise, files]
+  scales:
+    type: object
+    additionalProperties: false
+    required: [smoke, lite, paper]
+    properties:
+      smoke: {$ref: "#/$defs/overrides"}
+      lite: {$ref: "#/$defs/overrides"}
+      paper: {$ref: "#/$defs/overrides"}
