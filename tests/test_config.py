@@ -1,0 +1,83 @@
+"""The config schema (the same one the Snakefile validates with) and the typed configs."""
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from steerbench.config import (
+    ConfigError,
+    DemoConfig,
+    dataclass_from_mapping,
+    demo_block_for_task,
+    demo_job_from_settings,
+    env_block_for_task,
+    resolve_scale,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
+
+
+@pytest.fixture
+def config():
+    return yaml.safe_load((ROOT / "config.yaml").read_text())
+
+
+def test_shipped_config_is_valid(config):
+    validate(copy.deepcopy(config), SCHEMA)
+
+
+@pytest.mark.parametrize(
+    "change, named",
+    [
+        (lambda c: c.update(scale="huge"), "huge"),
+        (lambda c: c["env"].update(action_mode="joint"), "joint"),
+        (lambda c: c["env"].update(horizon={"lift": "long"}), "long"),
+        (lambda c: c["demos"].update(n_episodes=0), "n_episodes"),
+        (lambda c: c["demos"].update(n_episodes=2.5), "2.5"),
+        (lambda c: c["demos"].update(n_epsiodes=3), "n_epsiodes"),
+        (lambda c: c["demos"]["noise"].update(wrong_mode_prob=1.5), "wrong_mode_prob"),
+        (lambda c: c["scales"]["lite"].update(demos={"seeds": 3}), "seeds"),
+        (lambda c: c.update(tasks=["lift", "stack"]), "stack"),
+        (lambda c: c.pop("env"), "env"),
+    ],
+)
+def test_schema_refuses_bad_configs_naming_the_key(config, change, named):
+    change(config)
+    with pytest.raises(WorkflowError, match=named):
+        validate(config, SCHEMA)
+
+
+def test_scales_override_the_defaults(config):
+    smoke = resolve_scale(config, "smoke")
+    assert smoke["demos"]["n_episodes"] == config["scales"]["smoke"]["demos"]["n_episodes"]
+    assert smoke["demos"]["noise"] == config["demos"]["noise"]  # merged, not replaced
+    assert smoke["scale"] == "smoke"
+    with pytest.raises(ConfigError, match="scale: expected one of"):
+        resolve_scale(config, "huge")
+
+
+def test_settings_blocks_become_typed_configs(config):
+    resolved = resolve_scale(config, "paper")
+    job = demo_job_from_settings(
+        {"env": env_block_for_task(resolved, "can"), "demos": demo_block_for_task(resolved, "can")}
+    )
+    assert job.env.task == "can" and job.env.resolved_horizon == config["env"]["horizon"]["can"]
+    assert job.demos.n_episodes == 25 and job.demos.source == "scripted"
+
+
+def test_typed_config_errors_name_the_field():
+    with pytest.raises(ConfigError, match=r"demos: unknown key\(s\) \['n_epsiodes'\]"):
+        dataclass_from_mapping(DemoConfig, {"n_epsiodes": 3}, "demos")
+    with pytest.raises(ConfigError, match=r"demos.n_episodes: expected an integer, got '3'"):
+        dataclass_from_mapping(DemoConfig, {"n_episodes": "3"}, "demos")
+    with pytest.raises(ConfigError, match=r"demos.noise.action_std: expected a number"):
+        dataclass_from_mapping(DemoConfig, {"noise": {"action_std": "big"}}, "demos")
+    with pytest.raises(ConfigError, match=r"noise.wrong_mode_prob: expected a probability"):
+        dataclass_from_mapping(DemoConfig, {"noise": {"wrong_mode_prob": 2.0}}, "demos")
+    with pytest.raises(ConfigError, match="demos.file: source is 'file'"):
+        dataclass_from_mapping(DemoConfig, {"source": "file"}, "demos")

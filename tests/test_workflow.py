@@ -1,0 +1,81 @@
+"""The Snakemake DAG: dry run, lint, refusal of bad configs, and a tiny real run."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from steerbench.data.demos import load_demos, read_env_args
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    """A copy of the workflow, so test runs never touch the checkout's results/."""
+    for item in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / item, tmp_path / item)
+    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
+    return tmp_path
+
+
+def snakemake(workdir, *args):
+    bin_dir = str(Path(sys.executable).parent)  # so rules find the `steerbench` command
+    env = {"PATH": f"{bin_dir}:/usr/bin:/bin", "HOME": str(workdir), "MUJOCO_GL": "disable"}
+    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, env=env, timeout=300)
+
+
+def test_dry_run_plans_the_demos_for_every_task(workdir):
+    result = snakemake(workdir, "-n", "--quiet", "rules")
+    assert result.returncode == 0, result.stderr
+    out = result.stdout + result.stderr
+    assert "demos" in out and "3" in out
+
+
+def test_lint_is_clean(workdir):
+    result = snakemake(workdir, "--lint")
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_bad_config_fails_before_any_job_naming_the_key(workdir):
+    result = snakemake(workdir, "-n", "--config", "scale=huge")
+    assert result.returncode != 0
+    message = result.stdout + result.stderr
+    assert "huge" in message and "scale" in message
+    assert not (workdir / "results").exists()
+
+
+def override(workdir, name, text):
+    """A --configfile with overrides (merged key by key over config.yaml by Snakemake)."""
+    path = workdir / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_tiny_run_builds_a_valid_demo_file(workdir):
+    two = override(workdir, "two.yaml", "scales: {smoke: {demos: {n_episodes: 2}}}\n")
+    result = snakemake(workdir, "--cores", "1", "results/smoke/demos/lift.hdf5", "--configfile", two)
+    assert result.returncode == 0, result.stderr
+    path = workdir / "results/smoke/demos/lift.hdf5"
+    transitions = load_demos(path, action_dim=7)
+    assert transitions.num_episodes == 2 and transitions.terminals.sum() == 2
+    record = read_env_args(path)["steerbench"]
+    assert record["demos"]["n_episodes"] == 2 and "git_revision" in record and record["versions"]["robosuite"] == "1.5.2"
+    log = (workdir / "results/smoke/logs/demos/lift.log").read_text()
+    assert "wrote results/smoke/demos/lift.hdf5: 2 episodes" in log
+
+
+def test_user_demo_file_is_checked_and_used(workdir):
+    one = override(workdir, "one.yaml", "scales: {smoke: {demos: {n_episodes: 1}}}\n")
+    first = snakemake(workdir, "--cores", "1", "results/smoke/demos/lift.hdf5", "--configfile", one)
+    assert first.returncode == 0, first.stderr
+    mine = workdir / "mine.hdf5"
+    shutil.move(workdir / "results/smoke/demos/lift.hdf5", mine)
+    use_mine = override(workdir, "mine.yaml", json.dumps({"demos": {"files": {"lift": str(mine)}}}))
+    result = snakemake(workdir, "--cores", "1", "results/smoke/demos/lift.hdf5", "--configfile", use_mine)
+    assert result.returncode == 0, result.stderr
+    assert "imported" in (workdir / "results/smoke/logs/demos/lift.log").read_text()
