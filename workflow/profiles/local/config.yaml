@@ -1,0 +1,5 @@
+# A laptop or workstation: `snakemake --profile workflow/profiles/local`.
+cores: 2
+printshellcmds: true
+rerun-incomplete: true
+keep-going: true
