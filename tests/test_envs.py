@@ -142,3 +142,17 @@ def test_gymnasium_registry_builds_the_tasks():
     obs, _ = env.reset(seed=0)
     assert obs.shape == (19,) and env.action_space.shape == (4,)
     env.close()
+
+
+def test_two_fresh_environments_simulate_the_same_episode():
+    """Build-time randomness (Lift's cube size) is seeded too, so processes agree."""
+    from steerbench.envs.tasks import ManipulationEnv
+
+    actions = random_actions(10, 7, seed=4)
+    runs = []
+    for _ in range(2):
+        env = ManipulationEnv(EnvConfig(task="lift"))
+        first, _ = env.reset(seed=9)
+        runs.append(np.stack([first] + [env.step(a)[0] for a in actions]))
+        env.close()
+    np.testing.assert_array_equal(runs[0], runs[1])

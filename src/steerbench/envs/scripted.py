@@ -100,15 +100,16 @@ class ScriptedExpert:
         self.rng = np.random.default_rng(seed)
         self.reset()
 
-    # subclasses fill these
     def reset(self) -> None:
+        """Start a new episode (call after ``env.reset``); subclasses add their own state."""
         self.phase = 0
         self.phase_steps = 0
         self.wrong_mode_left = 0
         self.wrong_direction = np.zeros(3)
         self.initial_rotation = self._eef_rotation()
 
-    def _command(self) -> np.ndarray:  # pragma: no cover - abstract
+    def _command(self) -> np.ndarray:
+        """The noiseless 7-D command for the current phase; each task's expert defines it."""
         raise NotImplementedError
 
     # shared pieces
@@ -328,9 +329,8 @@ def make_expert(env: ManipulationEnv, noise: ExpertNoise | None = None, seed: in
 
 def rollout(env: ManipulationEnv, expert: ScriptedExpert, seed: int) -> dict:
     """One episode of the expert from ``reset(seed=seed)``: the lists a demo file stores."""
-    obs, _ = env.reset(seed=seed)
-    expert.initial_rotation = expert._eef_rotation()
-    expert.reset()
+    env.reset(seed=seed)
+    expert.reset()  # after the env: the expert reads the new start pose
     episode = {"obs": [env.obs_dict()], "states": [env.sim_state()], "actions": [], "rewards": [], "dones": []}
     success = False
     while True:

@@ -25,6 +25,7 @@ actions alone.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 from dataclasses import dataclass
@@ -116,13 +117,44 @@ def quiet_robosuite() -> None:
     logging.getLogger("robosuite_logs").setLevel(logging.WARNING)
 
 
+MODEL_SEED = 0  # seeds what robosuite draws once, while it builds the model (Lift's cube size)
+
+
+@contextlib.contextmanager
+def seeded_model_randomness(seed: int = MODEL_SEED):
+    """Make robosuite's build-time draws reproducible across processes.
+
+    The task classes create ``env.rng`` with ``np.random.default_rng(None)``
+    (OS entropy) and draw model properties from it while building the MuJoCo
+    model: Lift's cube edge comes from [2.0, 2.2] cm.  Two processes would then
+    simulate slightly different cubes, however the episodes are seeded.  While
+    the model is built, unseeded ``default_rng()`` calls get generators from a
+    fixed seed sequence instead; seeded calls are untouched.
+    """
+    original = np.random.default_rng
+    sequence = np.random.SeedSequence(seed)
+
+    def default_rng(seed=None):
+        return original(sequence.spawn(1)[0] if seed is None else seed)
+
+    np.random.default_rng = default_rng
+    try:
+        yield
+    finally:
+        np.random.default_rng = original
+
+
 def make_robosuite(config: EnvConfig):
     """The bare robosuite environment that :class:`ManipulationEnv` wraps."""
     import robosuite
 
     quiet_robosuite()
-
     spec = TASKS[config.task]
+    with seeded_model_randomness():
+        return _build(robosuite, spec, config)
+
+
+def _build(robosuite, spec: TaskSpec, config: EnvConfig):
     return robosuite.make(
         spec.robosuite_name,
         robots="Panda",

@@ -1,0 +1,45 @@
+"""The `steerbench` command: settings handling and its error messages."""
+
+import json
+
+from steerbench.cli import main
+
+
+def test_bad_settings_json_is_named(capsys, tmp_path):
+    code = main(["demos", "--task", "lift", "--settings", "{not json", "--out", str(tmp_path / "x.hdf5")])
+    assert code == 2
+    assert "--settings: not valid JSON" in capsys.readouterr().err
+
+
+def test_unknown_setting_is_named(capsys, tmp_path):
+    settings = json.dumps({"env": {"task": "lift"}, "demos": {"n_episods": 2}})
+    code = main(["demos", "--task", "lift", "--settings", settings, "--out", str(tmp_path / "x.hdf5")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "demos: unknown key(s) ['n_episods']" in err
+    assert not (tmp_path / "x.hdf5").exists()
+
+
+def test_task_mismatch_is_refused(capsys, tmp_path):
+    settings = json.dumps({"env": {"task": "can"}, "demos": {}})
+    assert main(["demos", "--task", "lift", "--settings", settings, "--out", str(tmp_path / "x.hdf5")]) == 2
+    assert "env.task is 'can' but --task is 'lift'" in capsys.readouterr().err
+
+
+def test_demos_from_the_config_file_by_hand(tmp_path, capsys):
+    config = tmp_path / "config.yaml"
+    config.write_text(
+        "scale: smoke\ntasks: [lift]\n"
+        "env: {action_mode: position, randomize_init: true, fixed_init_seed: 0, control_freq: 20, horizon: {lift: 60}}\n"
+        "demos: {n_episodes: 1, seed: 0, max_attempts: 3, noise: {}, files: {}}\n"
+        "scales: {smoke: {}, lite: {}, paper: {}}\n"
+    )
+    out = tmp_path / "lift.hdf5"
+    assert main(["demos", "--task", "lift", "--config", str(config), "--out", str(out)]) == 0
+    assert main(["check-demos", str(out), "--task", "lift", "--action-dim", "4"]) == 0
+    assert "1 episodes" in capsys.readouterr().out
+
+
+def test_missing_config_file_is_named(capsys, tmp_path):
+    code = main(["demos", "--task", "lift", "--config", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "x")])
+    assert code == 2 and "nope.yaml: no such config file" in capsys.readouterr().err
