@@ -1,0 +1,296 @@
+"""SAC with RLPD's choices (Ball et al. 2023), as one immutable pytree with a jitted update.
+
+- critic: an ensemble of ``num_qs`` MLPs with LayerNorm; the TD target takes the
+  minimum over ``num_min_qs`` members drawn *without replacement* per update;
+- actor: tanh-squashed Gaussian; temperature learned toward ``-|A| / 2``;
+- ``backup_entropy`` (the entropy bonus inside the TD target) is an option, off
+  for sparse 0/1 rewards as in RLPD's sparse-task settings, so that the true
+  Q lies in [0, 1];
+- one ``update(batch)`` call does all ``utd_ratio`` critic steps (``lax.scan``
+  over the minibatches, compiled once) and then one actor and temperature step
+  on the last minibatch.
+
+The loss pieces (:func:`td_target`, :func:`critic_loss`, :func:`actor_loss`,
+:func:`temperature_loss`) are pure functions, unit-tested on tiny inputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import flax.linen as nn
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+from flax.training.train_state import TrainState
+
+LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Defaults are the paper's Table 4 and RLPD's."""
+
+    hidden_dims: tuple[int, ...] = (256, 256, 256)
+    actor_lr: float = 3e-4
+    critic_lr: float = 3e-4
+    temperature_lr: float = 3e-4
+    discount: float = 0.99
+    tau: float = 0.005
+    batch_size: int = 256
+    utd_ratio: int = 5
+    num_qs: int = 10
+    num_min_qs: int = 2
+    critic_layer_norm: bool = True
+    init_temperature: float = 1.0
+    target_entropy: float | None = None  # None: -action_dim / 2
+    backup_entropy: bool = False
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.num_min_qs <= self.num_qs:
+            raise ValueError(f"sac.num_min_qs: expected 1..num_qs ({self.num_qs}), got {self.num_min_qs}")
+        if self.utd_ratio < 1 or self.batch_size < 2:
+            raise ValueError("sac.utd_ratio must be >= 1 and sac.batch_size >= 2")
+
+
+# -- networks -------------------------------------------------------------------
+
+
+class MLP(nn.Module):
+    hidden_dims: Sequence[int]
+    layer_norm: bool = False
+
+    @nn.compact
+    def __call__(self, x):
+        for width in self.hidden_dims:
+            x = nn.Dense(width, kernel_init=nn.initializers.xavier_uniform())(x)
+            if self.layer_norm:
+                x = nn.LayerNorm()(x)
+            x = nn.relu(x)
+        return x
+
+
+class Critic(nn.Module):
+    hidden_dims: Sequence[int]
+    layer_norm: bool
+
+    @nn.compact
+    def __call__(self, observations, actions):
+        x = MLP(self.hidden_dims, self.layer_norm)(jnp.concatenate([observations, actions], axis=-1))
+        return nn.Dense(1, kernel_init=nn.initializers.xavier_uniform())(x).squeeze(-1)
+
+
+class CriticEnsemble(nn.Module):
+    """``num_qs`` independent critics evaluated in one vectorised call: output (num_qs, batch)."""
+
+    hidden_dims: Sequence[int]
+    layer_norm: bool
+    num_qs: int
+
+    @nn.compact
+    def __call__(self, observations, actions):
+        ensemble = nn.vmap(
+            Critic,
+            variable_axes={"params": 0},
+            split_rngs={"params": True},
+            in_axes=None,
+            out_axes=0,
+            axis_size=self.num_qs,
+        )
+        return ensemble(self.hidden_dims, self.layer_norm)(observations, actions)
+
+
+class TanhGaussianActor(nn.Module):
+    hidden_dims: Sequence[int]
+    action_dim: int
+
+    @nn.compact
+    def __call__(self, observations):
+        x = MLP(self.hidden_dims)(observations)
+        means = nn.Dense(self.action_dim, kernel_init=nn.initializers.xavier_uniform())(x)
+        log_stds = nn.Dense(self.action_dim, kernel_init=nn.initializers.xavier_uniform())(x)
+        return means, jnp.clip(log_stds, LOG_STD_MIN, LOG_STD_MAX)
+
+
+class Temperature(nn.Module):
+    init_value: float
+
+    @nn.compact
+    def __call__(self):
+        log_temp = self.param("log_temp", lambda _: jnp.full((), jnp.log(self.init_value)))
+        return jnp.exp(log_temp)
+
+
+def sample_tanh_gaussian(key, means, log_stds):
+    """Reparameterised sample of tanh(N(mean, std)) and its log-probability."""
+    stds = jnp.exp(log_stds)
+    pre_tanh = means + stds * jax.random.normal(key, means.shape)
+    actions = jnp.tanh(pre_tanh)
+    gaussian_log_prob = -0.5 * (((pre_tanh - means) / stds) ** 2 + 2 * log_stds + jnp.log(2 * jnp.pi))
+    # log|d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)), numerically stable
+    log_det = 2.0 * (jnp.log(2.0) - pre_tanh - jax.nn.softplus(-2.0 * pre_tanh))
+    return actions, jnp.sum(gaussian_log_prob - log_det, axis=-1)
+
+
+# -- pure loss pieces -----------------------------------------------------------
+
+
+def td_target(rewards, masks, next_qs, next_log_probs, temperature, discount, backup_entropy):
+    """r + gamma * mask * (min over the chosen members of Q'(s', a') - [alpha log pi(a'|s')]).
+
+    ``next_qs`` is (members, batch), already restricted to the random subset.
+    """
+    next_q = jnp.min(next_qs, axis=0)
+    if backup_entropy:
+        next_q = next_q - temperature * next_log_probs
+    return rewards + discount * masks * next_q
+
+
+def critic_loss(predicted_qs, targets):
+    """Mean squared TD error, averaged over the ensemble: (members, batch) vs (batch,)."""
+    return jnp.mean((predicted_qs - targets[None, :]) ** 2)
+
+
+def actor_loss(log_probs, qs, temperature):
+    """E[alpha log pi(a|s) - mean over the ensemble of Q(s, a)]."""
+    return jnp.mean(temperature * log_probs - jnp.mean(qs, axis=0))
+
+
+def temperature_loss(temperature, entropy, target_entropy):
+    """alpha * (H - H_target): the gradient lowers alpha when entropy exceeds its target."""
+    return temperature * (entropy - target_entropy)
+
+
+# -- the agent --------------------------------------------------------------------
+
+
+class SACAgent(struct.PyTreeNode):
+    actor: TrainState
+    critic: TrainState
+    target_critic_params: dict
+    temperature: TrainState
+    rng: jax.Array
+    config: SACConfig = struct.field(pytree_node=False)
+    target_entropy: float = struct.field(pytree_node=False)
+
+    @classmethod
+    def create(cls, seed: int, obs_dim: int, action_dim: int, config: SACConfig = SACConfig()) -> "SACAgent":
+        rng = jax.random.PRNGKey(seed)
+        rng, actor_key, critic_key, temp_key = jax.random.split(rng, 4)
+        observations = jnp.zeros((1, obs_dim))
+        actions = jnp.zeros((1, action_dim))
+        actor_def = TanhGaussianActor(config.hidden_dims, action_dim)
+        critic_def = CriticEnsemble(config.hidden_dims, config.critic_layer_norm, config.num_qs)
+        temp_def = Temperature(config.init_temperature)
+        actor = TrainState.create(
+            apply_fn=actor_def.apply,
+            params=actor_def.init(actor_key, observations)["params"],
+            tx=optax.adam(config.actor_lr),
+        )
+        critic_params = critic_def.init(critic_key, observations, actions)["params"]
+        critic = TrainState.create(apply_fn=critic_def.apply, params=critic_params, tx=optax.adam(config.critic_lr))
+        temperature = TrainState.create(
+            apply_fn=temp_def.apply, params=temp_def.init(temp_key)["params"], tx=optax.adam(config.temperature_lr)
+        )
+        target_entropy = config.target_entropy if config.target_entropy is not None else -action_dim / 2
+        return cls(
+            actor=actor,
+            critic=critic,
+            target_critic_params=critic_params,
+            temperature=temperature,
+            rng=rng,
+            config=config,
+            target_entropy=float(target_entropy),
+        )
+
+    # -- acting ---------------------------------------------------------------
+
+    @jax.jit
+    def sample_actions(self, observations):
+        """Stochastic actions for exploration; returns the agent with its key advanced."""
+        rng, key = jax.random.split(self.rng)
+        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, observations)
+        actions, _ = sample_tanh_gaussian(key, means, log_stds)
+        return actions, self.replace(rng=rng)
+
+    @jax.jit
+    def eval_actions(self, observations):
+        """The deterministic policy: tanh of the Gaussian's mean."""
+        means, _ = self.actor.apply_fn({"params": self.actor.params}, observations)
+        return jnp.tanh(means)
+
+    @jax.jit
+    def q_values(self, observations, actions):
+        """(num_qs, batch) critic values."""
+        return self.critic.apply_fn({"params": self.critic.params}, observations, actions)
+
+    # -- learning -------------------------------------------------------------
+
+    def _critic_step(self, batch):
+        config = self.config
+        rng, action_key, subset_key = jax.random.split(self.rng, 3)
+        temperature = self.temperature.apply_fn({"params": self.temperature.params})
+        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, batch["next_observations"])
+        next_actions, next_log_probs = sample_tanh_gaussian(action_key, means, log_stds)
+        next_qs = self.critic.apply_fn({"params": self.target_critic_params}, batch["next_observations"], next_actions)
+        subset = jax.random.choice(subset_key, config.num_qs, (config.num_min_qs,), replace=False)
+        targets = td_target(
+            batch["rewards"], batch["masks"], next_qs[subset], next_log_probs, temperature,
+            config.discount, config.backup_entropy,
+        )
+
+        def loss_fn(params):
+            qs = self.critic.apply_fn({"params": params}, batch["observations"], batch["actions"])
+            return critic_loss(qs, targets), qs
+
+        (loss, qs), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.critic.params)
+        critic = self.critic.apply_gradients(grads=grads)
+        target_params = optax.incremental_update(critic.params, self.target_critic_params, config.tau)
+        info = {"critic_loss": loss, "q_mean": qs.mean(), "q_max": qs.max(), "q_min": qs.min()}
+        return self.replace(critic=critic, target_critic_params=target_params, rng=rng), info
+
+    def _actor_step(self, batch):
+        rng, key = jax.random.split(self.rng)
+        temperature = self.temperature.apply_fn({"params": self.temperature.params})
+
+        def loss_fn(params):
+            means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
+            actions, log_probs = sample_tanh_gaussian(key, means, log_stds)
+            qs = self.critic.apply_fn({"params": self.critic.params}, batch["observations"], actions)
+            return actor_loss(log_probs, qs, temperature), -log_probs.mean()
+
+        (loss, entropy), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
+        actor = self.actor.apply_gradients(grads=grads)
+
+        def temp_loss_fn(params):
+            value = self.temperature.apply_fn({"params": params})
+            return temperature_loss(value, entropy, self.target_entropy)
+
+        temp_loss, temp_grads = jax.value_and_grad(temp_loss_fn)(self.temperature.params)
+        temp_state = self.temperature.apply_gradients(grads=temp_grads)
+        info = {"actor_loss": loss, "entropy": entropy, "temperature": temperature, "temperature_loss": temp_loss}
+        return self.replace(actor=actor, temperature=temp_state, rng=rng), info
+
+    @jax.jit
+    def update(self, batch):
+        """All ``utd_ratio`` critic steps, then one actor/temperature step, in one compiled call.
+
+        ``batch`` holds ``utd_ratio * batch_size`` rows per field (minibatch k is
+        rows k*B..(k+1)*B, as :func:`steerbench.data.replay.sample_symmetric` lays them out).
+        """
+        config = self.config
+        minibatches = jax.tree_util.tree_map(
+            lambda x: x.reshape(config.utd_ratio, config.batch_size, *x.shape[1:]), batch
+        )
+
+        def body(agent, minibatch):
+            return agent._critic_step(minibatch)
+
+        agent, critic_infos = jax.lax.scan(body, self, minibatches)
+        last = jax.tree_util.tree_map(lambda x: x[-1], minibatches)
+        agent, actor_info = agent._actor_step(last)
+        info = {name: value[-1] for name, value in critic_infos.items()}
+        info.update(actor_info)
+        return agent, info

@@ -1,0 +1,107 @@
+"""SAC/RLPD core: the pure loss pieces on hand-checked inputs, sampling, one fused update."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from steerbench.agents.sac import (
+    SACAgent,
+    SACConfig,
+    actor_loss,
+    critic_loss,
+    sample_tanh_gaussian,
+    td_target,
+    temperature_loss,
+)
+from steerbench.data.replay import ReplayBuffer, sample_symmetric
+
+
+def test_td_target_takes_the_min_over_the_subset_and_masks_termination():
+    next_qs = jnp.array([[0.5, 0.9], [0.7, 0.2]])  # 2 members x 2 transitions
+    targets = td_target(
+        rewards=jnp.array([0.0, 1.0]), masks=jnp.array([1.0, 0.0]), next_qs=next_qs,
+        next_log_probs=jnp.array([-1.0, -1.0]), temperature=0.1, discount=0.9, backup_entropy=False,
+    )
+    # first: 0 + 0.9 * min(0.5, 0.7); second: terminated, so just the reward
+    np.testing.assert_allclose(targets, [0.45, 1.0], rtol=1e-6)
+
+
+def test_backup_entropy_adds_the_entropy_bonus_only_when_asked():
+    kwargs = dict(rewards=jnp.zeros(1), masks=jnp.ones(1), next_qs=jnp.array([[0.5]]),
+                  next_log_probs=jnp.array([-2.0]), temperature=0.1, discount=1.0)
+    np.testing.assert_allclose(td_target(**kwargs, backup_entropy=False), [0.5])
+    np.testing.assert_allclose(td_target(**kwargs, backup_entropy=True), [0.5 + 0.2], rtol=1e-6)
+
+
+def test_critic_actor_and_temperature_losses():
+    np.testing.assert_allclose(critic_loss(jnp.array([[1.0, 2.0], [3.0, 2.0]]), jnp.array([1.0, 2.0])), 1.0)
+    qs = jnp.array([[1.0, 3.0], [3.0, 1.0]])  # ensemble mean 2 for both
+    np.testing.assert_allclose(actor_loss(jnp.array([-1.0, -3.0]), qs, temperature=0.5), 0.5 * -2.0 - 2.0)
+    # entropy above target: the loss grows with alpha, so gradient descent lowers alpha
+    grad = jax.grad(lambda a: temperature_loss(a, entropy=2.0, target_entropy=-1.0))(0.3)
+    assert grad == pytest.approx(3.0)
+
+
+def test_tanh_gaussian_log_prob_matches_change_of_variables():
+    key = jax.random.PRNGKey(0)
+    means, log_stds = jnp.array([[0.3]]), jnp.array([[-0.5]])
+    actions, log_probs = sample_tanh_gaussian(key, means, log_stds)
+    u = jnp.arctanh(actions)
+    std = jnp.exp(log_stds)
+    expected = (-0.5 * ((u - means) / std) ** 2 - log_stds - 0.5 * jnp.log(2 * jnp.pi) - jnp.log(1 - actions**2)).sum()
+    np.testing.assert_allclose(log_probs[0], expected, rtol=1e-4)
+    assert jnp.all(jnp.abs(actions) < 1)
+
+
+def test_symmetric_sampling_takes_half_of_each_minibatch_from_each_buffer():
+    online, offline = ReplayBuffer(2, 1, 100), ReplayBuffer(2, 1, 100)
+    for i in range(50):
+        online.insert(np.zeros(2), np.zeros(1), 0.0, False, np.zeros(2))  # reward 0 marks online
+        offline.insert(np.ones(2), np.ones(1), 1.0, True, np.ones(2))
+    batch = sample_symmetric(online, offline, np.random.default_rng(0), batch_size=8, num_minibatches=3)
+    per_minibatch = batch["rewards"].reshape(3, 8)
+    np.testing.assert_array_equal(per_minibatch.sum(axis=1), [4, 4, 4])
+    np.testing.assert_array_equal(batch["masks"], 1.0 - batch["rewards"])
+    empty = ReplayBuffer(2, 1, 10)
+    assert sample_symmetric(empty, offline, np.random.default_rng(0), 8)["rewards"].sum() == 8
+
+
+def test_buffer_wraps_around_and_sampling_is_seeded():
+    buffer = ReplayBuffer(1, 1, capacity=3)
+    for i in range(5):
+        buffer.insert([i], [0], float(i), False, [i + 1])
+    assert len(buffer) == 3 and sorted(buffer.data["rewards"]) == [2.0, 3.0, 4.0]
+    a = buffer.sample(np.random.default_rng(1), 10)["rewards"]
+    b = buffer.sample(np.random.default_rng(1), 10)["rewards"]
+    np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="empty replay buffer"):
+        ReplayBuffer(1, 1, 3).sample(np.random.default_rng(0), 1)
+
+
+def test_one_fused_update_runs_all_critic_steps_and_is_deterministic():
+    config = SACConfig(hidden_dims=(16, 16), batch_size=4, utd_ratio=3, num_qs=4)
+    agent = SACAgent.create(seed=0, obs_dim=3, action_dim=2, config=config)
+    rng = np.random.default_rng(0)
+    n = config.utd_ratio * config.batch_size
+    batch = {
+        "observations": rng.normal(size=(n, 3)).astype(np.float32),
+        "actions": rng.uniform(-1, 1, size=(n, 2)).astype(np.float32),
+        "rewards": rng.integers(0, 2, size=n).astype(np.float32),
+        "masks": np.ones(n, np.float32),
+        "next_observations": rng.normal(size=(n, 3)).astype(np.float32),
+    }
+    new_agent, info = agent.update(batch)
+    again, _ = agent.update(batch)
+    assert int(new_agent.critic.step) == 3 and int(new_agent.actor.step) == 1
+    leaves = jax.tree_util.tree_leaves(new_agent.critic.params)
+    np.testing.assert_array_equal(leaves[0], jax.tree_util.tree_leaves(again.critic.params)[0])
+    assert np.isfinite(float(info["critic_loss"])) and np.isfinite(float(info["actor_loss"]))
+    assert new_agent.q_values(batch["observations"], batch["actions"]).shape == (4, n)
+    assert new_agent.eval_actions(batch["observations"]).shape == (n, 2)
+    assert new_agent.target_entropy == -1.0
+
+
+def test_config_refuses_an_impossible_subset():
+    with pytest.raises(ValueError, match="num_min_qs"):
+        SACConfig(num_qs=2, num_min_qs=3)
