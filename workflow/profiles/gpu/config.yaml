@@ -1,5 +1,6 @@
-# A Slurm cluster with GPUs: as the slurm profile, with one GPU for each job
-# that trains (later rules declare `resources: gpu=1`).
+# A Slurm cluster with GPUs: as the slurm profile, but every job asks for one
+# GPU.  Today's only rule (demos) does not need it; per-rule GPU requests come
+# with the training rules.
 executor: slurm
 jobs: 100
 latency-wait: 60
