@@ -180,14 +180,13 @@ class ManipulationEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, config: EnvConfig | None = None, **overrides: Any):
-        config = (config or EnvConfig()).replace(**overrides) if overrides else (config or EnvConfig())
+        config = (config or EnvConfig()).replace(**overrides)
         self.config = config
         self.task = config.task
         self.horizon = config.resolved_horizon
         self.sim_env = make_robosuite(config)
-        self._needed = self._enable_only_needed_observables()
-        obs_dim = sum(3 if k == "robot0_eef_pos" else 4 if k == "robot0_eef_quat" else 2 for k in OBS_KEYS[:3])
-        obs_dim += TASKS[config.task].object_dim
+        self._enable_only_needed_observables()
+        obs_dim = 3 + 4 + 2 + TASKS[config.task].object_dim  # OBS_KEYS widths
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(ACTION_DIMS[config.action_mode],), dtype=np.float32)
         self._raw_obs: dict[str, np.ndarray] = {}
@@ -196,7 +195,7 @@ class ManipulationEnv(gym.Env):
 
     # -- robosuite plumbing -------------------------------------------------
 
-    def _enable_only_needed_observables(self) -> set[str]:
+    def _enable_only_needed_observables(self) -> None:
         """Turn off robosuite observables nothing here reads (joint sin/cos, velocities...).
 
         robosuite computes every enabled observable at every step; the low-dim keys
@@ -210,7 +209,6 @@ class ManipulationEnv(gym.Env):
             if not keep:
                 env.modify_observable(name, "enabled", False)
                 env.modify_observable(name, "active", False)
-        return needed
 
     def _seed_sim(self, seed: int | None) -> None:
         if not self.config.randomize_init:
