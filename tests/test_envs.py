@@ -156,3 +156,19 @@ def test_two_fresh_environments_simulate_the_same_episode():
         runs.append(np.stack([first] + [env.step(a)[0] for a in actions]))
         env.close()
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+@pytest.mark.parametrize("task", ["lift", "can"])
+def test_success_flag_agrees_with_robosuites_own_check_every_step(env_cache, task):
+    env = env_cache(task)
+    expert = make_expert(env)
+    env.reset(seed=2)
+    expert.reset()
+    flags = []
+    while True:
+        _, reward, terminated, truncated, info = env.step(expert.act())
+        assert info["success"] == bool(env.sim_env._check_success()) == (reward == 1.0)
+        flags.append(info["success"])
+        if terminated or truncated:
+            break
+    assert flags[-1] and not any(flags[:-1])

@@ -27,7 +27,7 @@ from .config import (
     parse_settings,
     resolve_scale,
 )
-from .envs.tasks import ACTION_DIMS, OBS_KEYS, TASKS
+from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
 
 
 def _settings(args: argparse.Namespace) -> dict:
@@ -45,10 +45,6 @@ def _add_settings_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scale", help="scale block of --config to apply (default: its 'scale:')")
 
 
-def obs_dims_for(task: str) -> dict[str, int]:
-    return dict(zip(OBS_KEYS, (3, 4, 2, TASKS[task].object_dim)))
-
-
 def cmd_demos(args: argparse.Namespace) -> int:
     from .data.demos import import_demos
     from .data.scripted_demos import make_demo_file
@@ -58,7 +54,7 @@ def cmd_demos(args: argparse.Namespace) -> int:
         raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
     if job.demos.source == "file":
         transitions = import_demos(
-            job.demos.file, args.out, obs_dims_for(args.task), ACTION_DIMS[job.env.action_mode]
+            job.demos.file, args.out, obs_key_dims(args.task), ACTION_DIMS[job.env.action_mode]
         )
         print(f"[demos {args.task}] imported {job.demos.file}: {transitions.num_episodes} episodes, "
               f"{len(transitions)} transitions -> {args.out}")
@@ -110,7 +106,7 @@ def cmd_scripted_eval(args: argparse.Namespace) -> int:
 def cmd_check_demos(args: argparse.Namespace) -> int:
     from .data.demos import load_demos
 
-    transitions = load_demos(args.path, obs_dims=obs_dims_for(args.task), action_dim=args.action_dim)
+    transitions = load_demos(args.path, obs_dims=obs_key_dims(args.task), action_dim=args.action_dim)
     print(f"{args.path}: {transitions.num_episodes} episodes, {len(transitions)} transitions, "
           f"obs {transitions.observations.shape[1]}-D, actions {transitions.actions.shape[1]}-D, "
           f"{int(transitions.terminals.sum())} successful endings")

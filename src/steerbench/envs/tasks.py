@@ -59,6 +59,11 @@ TASKS: dict[str, TaskSpec] = {
 }
 
 
+def obs_key_dims(task: str) -> dict[str, int]:
+    """Width of each :data:`OBS_KEYS` entry for ``task``, in flattening order."""
+    return dict(zip(OBS_KEYS, (3, 4, 2, TASKS[task].object_dim)))
+
+
 @dataclass(frozen=True)
 class EnvConfig:
     """Everything that defines an environment instance; ``config.yaml``'s ``env`` block."""
@@ -186,7 +191,7 @@ class ManipulationEnv(gym.Env):
         self.horizon = config.resolved_horizon
         self.sim_env = make_robosuite(config)
         self._enable_only_needed_observables()
-        obs_dim = 3 + 4 + 2 + TASKS[config.task].object_dim  # OBS_KEYS widths
+        obs_dim = sum(obs_key_dims(config.task).values())
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(ACTION_DIMS[config.action_mode],), dtype=np.float32)
         self._raw_obs: dict[str, np.ndarray] = {}
@@ -239,9 +244,11 @@ class ManipulationEnv(gym.Env):
         action = np.asarray(action, dtype=np.float64)
         if action.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {action.shape}")
-        self._raw_obs, _, _, _ = self.sim_env.step(np.clip(action, -1.0, 1.0))
+        self._raw_obs, reward, _, _ = self.sim_env.step(np.clip(action, -1.0, 1.0))
         self._t += 1
-        success = bool(self.sim_env._check_success())
+        # With reward_shaping off and one object, robosuite's reward is exactly
+        # 1.0 on success and 0.0 otherwise (it has just run _check_success).
+        success = bool(reward > 0.5)
         terminated = success
         truncated = (not success) and self._t >= self.horizon
         self._needs_reset = terminated or truncated
