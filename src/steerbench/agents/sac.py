@@ -16,6 +16,7 @@ The loss pieces (:func:`td_target`, :func:`critic_loss`, :func:`actor_loss`,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -119,7 +120,7 @@ class Temperature(nn.Module):
 
     @nn.compact
     def __call__(self):
-        log_temp = self.param("log_temp", lambda _: jnp.full((), jnp.log(self.init_value)))
+        log_temp = self.param("log_temp", lambda _: jnp.asarray(math.log(self.init_value), jnp.float32))
         return jnp.exp(log_temp)
 
 
@@ -195,6 +196,12 @@ class SACAgent(struct.PyTreeNode):
             apply_fn=temp_def.apply, params=temp_def.init(temp_key)["params"], tx=optax.adam(config.temperature_lr)
         )
         target_entropy = config.target_entropy if config.target_entropy is not None else -action_dim / 2
+        # Strongly typed step counters: a Python 0 here would make the first
+        # update's inputs differ in type from every later one, and jit would
+        # compile the update twice more (seconds each at the paper's size).
+        actor, critic, temperature = (
+            state.replace(step=jnp.zeros((), jnp.int32)) for state in (actor, critic, temperature)
+        )
         return cls(
             actor=actor,
             critic=critic,
