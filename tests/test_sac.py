@@ -91,11 +91,12 @@ def test_one_fused_update_runs_all_critic_steps_and_is_deterministic():
         "masks": np.ones(n, np.float32),
         "next_observations": rng.normal(size=(n, 3)).astype(np.float32),
     }
+    compiled_before = SACAgent.update._cache_size()
     new_agent, info = agent.update(batch)
     again, _ = agent.update(batch)
     third, _ = new_agent.update(batch)
     # the agent that comes out has the same types as the one that went in: one compilation
-    assert SACAgent.update._cache_size() == 1 and int(third.critic.step) == 6
+    assert SACAgent.update._cache_size() == compiled_before + 1 and int(third.critic.step) == 6
     assert int(new_agent.critic.step) == 3 and int(new_agent.actor.step) == 1
     leaves = jax.tree_util.tree_leaves(new_agent.critic.params)
     np.testing.assert_array_equal(leaves[0], jax.tree_util.tree_leaves(again.critic.params)[0])
