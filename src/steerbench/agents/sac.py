@@ -135,6 +135,15 @@ def sample_tanh_gaussian(key, means, log_stds):
     return actions, jnp.sum(gaussian_log_prob - log_det, axis=-1)
 
 
+def tanh_gaussian_log_prob(means, log_stds, actions, bound: float = 0.999):
+    """log pi(a|s) of given actions (clipped inside (-1, 1), where tanh^-1 is finite)."""
+    actions = jnp.clip(actions, -bound, bound)
+    pre_tanh = jnp.arctanh(actions)
+    stds = jnp.exp(log_stds)
+    gaussian_log_prob = -0.5 * (((pre_tanh - means) / stds) ** 2 + 2 * log_stds + jnp.log(2 * jnp.pi))
+    return jnp.sum(gaussian_log_prob - jnp.log1p(-actions**2), axis=-1)
+
+
 # -- pure loss pieces -----------------------------------------------------------
 
 
@@ -279,6 +288,17 @@ class SACAgent(struct.PyTreeNode):
         temp_state = self.temperature.apply_gradients(grads=temp_grads)
         info = {"actor_loss": loss, "entropy": entropy, "temperature": temperature, "temperature_loss": temp_loss}
         return self.replace(actor=actor, temperature=temp_state, rng=rng), info
+
+    @jax.jit
+    def bc_update(self, batch):
+        """One behaviour-cloning step of the actor: maximise log pi(a_demo | s) (warm start)."""
+
+        def loss_fn(params):
+            means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
+            return -jnp.mean(tanh_gaussian_log_prob(means, log_stds, batch["actions"]))
+
+        loss, grads = jax.value_and_grad(loss_fn)(self.actor.params)
+        return self.replace(actor=self.actor.apply_gradients(grads=grads)), {"bc_loss": loss}
 
     @jax.jit
     def update(self, batch):

@@ -1,0 +1,302 @@
+"""Train an RLPD expert: SAC from demonstrations with symmetric sampling, resumable.
+
+Loop: act with the stochastic policy (after ``random_steps`` uniform actions),
+store the transition online, and from ``start_training`` on call the fused
+``update`` once per env step on a ``utd_ratio * batch_size`` symmetric batch.
+At episode boundaries past each ``eval_every`` mark the deterministic policy is
+evaluated on the fixed seeded evaluation episodes, a row goes to ``eval.csv``,
+the policy is saved as ``checkpoints/step_<n>.msgpack`` and the whole training
+state (agent, optimiser, buffer, RNGs, counters) as ``state.pkl``, each written
+under a temporary name and renamed.  A run started again with the same output
+folder continues from ``state.pkl`` and reaches the same numbers as a run that
+was never interrupted (``tests/test_expert_training.py`` checks this).
+
+Episode ``i`` of training resets with seed ``seed * 1_000_003 + i``; evaluation
+episode ``j`` with ``eval_seed + j``, the same for every checkpoint.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import pickle
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import jax
+import numpy as np
+from flax import serialization
+
+from ..agents.sac import SACAgent, SACConfig
+from ..data.demos import Transitions
+from ..data.replay import ReplayBuffer, sample_symmetric
+
+EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "wall_s")
+
+
+@dataclass(frozen=True)
+class ExpertConfig:
+    """``experts:`` block.  Defaults follow RLPD and the paper's Table 4 (``sac``)."""
+
+    total_steps: int = 100_000
+    random_steps: int = 0  # uniform random actions first (demos make them unnecessary)
+    start_training: int = 1_000  # env steps before the first update
+    eval_every: int = 5_000
+    eval_episodes: int = 50
+    eval_seed: int = 100_000  # evaluation episode j resets with eval_seed + j
+    replay_capacity: int = 1_000_000
+    bc_warmstart_steps: int = 0  # behaviour-cloning steps of the actor on the demos before RL (0: off)
+    log_every: int = 1_000
+    seed: int = 0
+    sac: SACConfig = field(default_factory=SACConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("total_steps", "eval_every", "eval_episodes", "replay_capacity", "log_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"experts.{name}: expected a positive integer, got {getattr(self, name)}")
+
+
+# -- small pieces ------------------------------------------------------------------
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as handle:
+        handle.write(data)
+        handle.flush()
+        os.fsync(handle.fileno())
+    tmp.replace(path)
+
+
+def buffer_from_transitions(transitions: Transitions, capacity: int | None = None) -> ReplayBuffer:
+    buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1], capacity or len(transitions))
+    buffer.insert_transitions(transitions)
+    return buffer
+
+
+def evaluate(agent: SACAgent, env, episodes: int, seed: int) -> dict:
+    """The deterministic policy alone on ``episodes`` seeded episodes."""
+    successes, returns, lengths, q_means = [], [], [], []
+    for j in range(episodes):
+        obs, _ = env.reset(seed=seed + j)
+        total, steps = 0.0, 0
+        while True:
+            action = np.asarray(agent.eval_actions(obs[None]))[0]
+            if steps == 0:
+                q_means.append(float(np.asarray(agent.q_values(obs[None], action[None])).mean()))
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            steps += 1
+            if terminated or truncated:
+                break
+        successes.append(bool(info["success"]))
+        returns.append(total)
+        lengths.append(steps)
+    return {
+        "success_rate": float(np.mean(successes)),
+        "return": float(np.mean(returns)),
+        "episode_length": float(np.mean(lengths)),
+        "q_mean": float(np.mean(q_means)),
+    }
+
+
+def bc_warmstart(agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: int, rng: np.random.Generator, log):
+    for i in range(steps):
+        agent, info = agent.bc_update(demos.sample(rng, batch_size))
+        if (i + 1) % max(1, steps // 5) == 0:
+            log(f"[bc] step {i + 1}/{steps}: bc_loss {float(info['bc_loss']):.3f}")
+    return agent
+
+
+# -- the trainer ---------------------------------------------------------------------
+
+
+class ExpertTrainer:
+    """One expert's training run, writing into ``out_dir``; ``run()`` resumes if it can."""
+
+    def __init__(self, env, demos: Transitions, config: ExpertConfig, out_dir: str | Path, log: Callable = print):
+        self.env = env
+        self.config = config
+        self.out_dir = Path(out_dir)
+        self.log = log
+        obs_dim = env.observation_space.shape[0]
+        action_dim = env.action_space.shape[0]
+        if demos.observations.shape[1] != obs_dim or demos.actions.shape[1] != action_dim:
+            raise ValueError(
+                f"demos: observations/actions are {demos.observations.shape[1]}-D/{demos.actions.shape[1]}-D, "
+                f"the environment's {obs_dim}-D/{action_dim}-D (made with another env.action_mode?)"
+            )
+        self.demos = buffer_from_transitions(demos)
+        self.online = ReplayBuffer(obs_dim, action_dim, config.replay_capacity)
+        self.agent = SACAgent.create(config.seed, obs_dim, action_dim, config.sac)
+        self.rng = np.random.default_rng(config.seed)
+        self.step = 0
+        self.episode = 0
+        self.next_eval = 0  # evaluate the untrained policy first: the curve starts at step 0
+        self.elapsed = 0.0
+        self.eval_rows: list[dict] = []
+        self.bc_done = False
+
+    # -- checkpoints --------------------------------------------------------
+
+    @property
+    def state_path(self) -> Path:
+        return self.out_dir / "state.pkl"
+
+    def save_state(self) -> None:
+        state = {
+            "agent": serialization.to_bytes(self.agent),
+            "online": self.online.state(),
+            "rng": self.rng.bit_generator.state,
+            "step": self.step,
+            "episode": self.episode,
+            "next_eval": self.next_eval,
+            "elapsed": self.elapsed,
+            "eval_rows": self.eval_rows,
+            "bc_done": self.bc_done,
+        }
+        atomic_write_bytes(self.state_path, pickle.dumps(state))
+
+    def load_state(self) -> bool:
+        if not self.state_path.is_file():
+            return False
+        state = pickle.loads(self.state_path.read_bytes())
+        self.agent = serialization.from_bytes(self.agent, state["agent"])
+        self.online.load_state(state["online"])
+        self.rng.bit_generator.state = state["rng"]
+        for name in ("step", "episode", "next_eval", "elapsed", "eval_rows", "bc_done"):
+            setattr(self, name, state[name])
+        return True
+
+    def save_policy(self) -> Path:
+        path = self.out_dir / "checkpoints" / f"step_{self.step}.msgpack"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(path, serialization.to_bytes(self.agent))
+        return path
+
+    def write_eval_csv(self) -> None:
+        path = self.out_dir / "eval.csv"
+        tmp = path.with_name(path.name + ".tmp")
+        with open(tmp, "w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=EVAL_COLUMNS, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(self.eval_rows)
+        tmp.replace(path)
+
+    # -- the loop -----------------------------------------------------------
+
+    def _evaluate_and_checkpoint(self, started: float) -> None:
+        result = evaluate(self.agent, self.env, self.config.eval_episodes, self.config.eval_seed)
+        self.save_policy()
+        self.elapsed += time.perf_counter() - started
+        row = {"step": self.step, **result, "wall_s": round(self.elapsed, 2)}
+        self.eval_rows.append(row)
+        self.write_eval_csv()
+        self.next_eval = self.step + self.config.eval_every
+        self.save_state()
+        self.log(
+            f"[eval] step {self.step}: success {result['success_rate']:.1%} over {self.config.eval_episodes} "
+            f"episodes, Q(s0, pi(s0)) {result['q_mean']:.3f}, episode length {result['episode_length']:.0f}"
+        )
+
+    def run(self) -> list[dict]:
+        config, sac = self.config, self.config.sac
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if self.load_state():
+            self.log(f"[resume] from {self.state_path}: step {self.step}, {len(self.eval_rows)} evaluations done")
+        started = time.perf_counter()
+        if not self.bc_done:
+            self.agent = bc_warmstart(
+                self.agent, self.demos, config.bc_warmstart_steps, sac.batch_size, self.rng, self.log
+            )
+            self.bc_done = True
+        recent = deque(maxlen=20)
+        window_start, window_steps, window_updates = time.perf_counter(), 0, 0
+        episode_over = True  # the state on disk is always at an episode boundary
+        while True:
+            if episode_over:
+                finished = self.step >= config.total_steps
+                last_evaluated = self.eval_rows[-1]["step"] if self.eval_rows else None
+                if self.step >= self.next_eval or (finished and last_evaluated != self.step):
+                    self._evaluate_and_checkpoint(started)
+                    started = time.perf_counter()
+                if finished:
+                    break
+                obs, _ = self.env.reset(seed=config.seed * 1_000_003 + self.episode)
+                episode_over = False
+            if self.step < config.random_steps:
+                action = self.rng.uniform(-1, 1, size=self.env.action_space.shape).astype(np.float32)
+            else:
+                actions, self.agent = self.agent.sample_actions(obs[None])
+                action = np.asarray(actions)[0]
+            next_obs, reward, terminated, truncated, info = self.env.step(action)
+            self.online.insert(obs, action, reward, terminated, next_obs)
+            obs = next_obs
+            self.step += 1
+            window_steps += 1
+            if self.step >= config.start_training:
+                batch = sample_symmetric(self.online, self.demos, self.rng, sac.batch_size, sac.utd_ratio)
+                self.agent, update_info = self.agent.update(batch)
+                window_updates += sac.utd_ratio
+            if terminated or truncated:
+                recent.append(bool(info["success"]))
+                self.episode += 1
+                episode_over = True
+            if self.step % config.log_every == 0:
+                seconds = time.perf_counter() - window_start
+                q = (
+                    f", Q mean {float(update_info['q_mean']):.3f} max {float(update_info['q_max']):.3f}, "
+                    f"temperature {float(update_info['temperature']):.4f}"
+                    if window_updates
+                    else ""
+                )
+                self.log(
+                    f"[train] step {self.step}/{config.total_steps}: recent success "
+                    f"{np.mean(recent) if recent else 0:.0%} ({len(recent)} episodes), "
+                    f"{window_steps / seconds:.1f} env steps/s, {window_updates / seconds:.1f} critic updates/s{q}"
+                )
+                window_start, window_steps, window_updates = time.perf_counter(), 0, 0
+        jax.block_until_ready(self.agent.actor.params)
+        return self.eval_rows
+
+
+# -- selection ----------------------------------------------------------------------------
+
+
+def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = (0.5, 0.7)) -> dict:
+    """pi* = the best checkpoint (latest among ties); pi_h = the first inside ``band``.
+
+    If no checkpoint falls in the band, pi_h is the one closest to the band's
+    middle and the record says so.
+    """
+    if not eval_rows:
+        raise ValueError("select: no evaluated checkpoints")
+    best = max(eval_rows, key=lambda row: (row["success_rate"], row["step"]))
+    low, high = band
+    in_band = [row for row in eval_rows if low <= row["success_rate"] <= high]
+    if in_band:
+        human, note = in_band[0], f"first checkpoint with success in [{low}, {high}]"
+    else:
+        middle = (low + high) / 2
+        human = min(eval_rows, key=lambda row: (abs(row["success_rate"] - middle), row["step"]))
+        note = f"no checkpoint had success in [{low}, {high}]; took the closest to {middle}"
+
+    def entry(row):
+        return {
+            "step": int(row["step"]),
+            "checkpoint": f"checkpoints/step_{int(row['step'])}.msgpack",
+            "success_rate": float(row["success_rate"]),
+        }
+
+    return {"pi_star": entry(best), "pi_h": {**entry(human), "in_band": bool(in_band), "note": note}}
+
+
+def write_selection(out_dir: str | Path, eval_rows: list[dict], extra: dict | None = None) -> dict:
+    selection = {**select_checkpoints(eval_rows), **(extra or {})}
+    path = Path(out_dir) / "selected.json"
+    atomic_write_bytes(path, (json.dumps(selection, indent=2) + "\n").encode())
+    return selection

@@ -1,0 +1,114 @@
+"""Expert training on the 1-D point mass: learning, value sanity, checkpoints and resume."""
+
+import csv
+import json
+
+import jax
+import numpy as np
+import pytest
+
+from steerbench.agents.sac import SACConfig
+from steerbench.envs.point_mass import PointMassEnv, point_mass_demos
+from steerbench.experts.train import ExpertConfig, ExpertTrainer, select_checkpoints, write_selection
+
+# RLPD's ensemble of 10 matters even here: with 4 members the policy oscillated between 40 % and 100 %.
+TINY_SAC = SACConfig(hidden_dims=(64, 64), batch_size=128, utd_ratio=2, num_qs=10, init_temperature=0.01)
+
+
+def tiny_config(**changes):
+    base = dict(total_steps=3000, start_training=100, eval_every=1000, eval_episodes=20, log_every=1000,
+                replay_capacity=5000, seed=0, sac=TINY_SAC)
+    return ExpertConfig(**{**base, **changes})
+
+
+def quiet(*_):
+    pass
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("point_mass")
+    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(), out, log=quiet).run()
+    return out, rows
+
+
+def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained):
+    out, rows = trained
+    # evaluations happen at the first episode boundary past each mark (horizon 30)
+    steps = [r["step"] for r in rows]
+    assert steps[0] == 0 and len(steps) == 4
+    for mark, step in zip([1000, 2000, 3000], steps[1:]):
+        assert mark <= step < mark + 30
+    assert rows[0]["success_rate"] < 0.5  # the untrained policy mostly fails
+    assert max(r["success_rate"] for r in rows[-2:]) >= 0.9
+    # backup entropy off and a 0/1 reward that ends the episode: true Q lies in [0, 1]
+    for row in rows[1:]:
+        assert -0.05 <= row["q_mean"] <= 1.05, row
+
+
+def test_eval_csv_and_checkpoints_are_written(trained):
+    out, rows = trained
+    with open(out / "eval.csv") as handle:
+        table = list(csv.DictReader(handle))
+    assert list(table[0]) == ["step", "success_rate", "return", "episode_length", "q_mean", "wall_s"]
+    assert [int(r["step"]) for r in table] == [r["step"] for r in rows]
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == sorted(
+        f"step_{r['step']}.msgpack" for r in rows
+    )
+    assert not list(out.glob("**/*.tmp"))
+
+
+def test_killed_run_resumes_to_the_same_result(tmp_path):
+    config = tiny_config(total_steps=1000, eval_every=500)
+    reference = ExpertTrainer(PointMassEnv(), point_mass_demos(5), config, tmp_path / "a", log=quiet)
+    reference_rows = reference.run()
+
+    # "kill" after the first half: a run whose budget ends at 500, then a fresh process-like restart
+    partial = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=500, eval_every=500), tmp_path / "b", log=quiet)
+    partial.run()
+    resumed = ExpertTrainer(PointMassEnv(), point_mass_demos(5), config, tmp_path / "b", log=quiet)
+    resumed_rows = resumed.run()
+
+    assert [r["success_rate"] for r in resumed_rows] == [r["success_rate"] for r in reference_rows]
+    for a, b in zip(jax.tree_util.tree_leaves(reference.agent.actor.params),
+                    jax.tree_util.tree_leaves(resumed.agent.actor.params)):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    assert [r["step"] for r in resumed_rows] == [r["step"] for r in reference_rows]
+    last = f"step_{reference_rows[-1]['step']}.msgpack"
+    assert (tmp_path / "a" / "checkpoints" / last).read_bytes() == (tmp_path / "b" / "checkpoints" / last).read_bytes()
+
+
+def test_checkpoint_round_trip_is_bit_exact(tmp_path):
+    trainer = ExpertTrainer(PointMassEnv(), point_mass_demos(2), tiny_config(total_steps=200, eval_every=200), tmp_path, log=quiet)
+    trainer.run()
+    restored = ExpertTrainer(PointMassEnv(), point_mass_demos(2), tiny_config(total_steps=200, eval_every=200), tmp_path, log=quiet)
+    assert restored.load_state()
+    for a, b in zip(jax.tree_util.tree_leaves(trainer.agent), jax.tree_util.tree_leaves(restored.agent)):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    assert restored.online.size == trainer.online.size == 200
+    np.testing.assert_array_equal(restored.online.data["observations"], trainer.online.data["observations"])
+    assert restored.rng.bit_generator.state == trainer.rng.bit_generator.state
+
+
+def test_selection_picks_best_and_the_first_in_band(tmp_path):
+    rows = [{"step": s, "success_rate": r} for s, r in [(0, 0.0), (10, 0.4), (20, 0.6), (30, 0.9), (40, 0.9)]]
+    chosen = select_checkpoints(rows)
+    assert chosen["pi_star"]["step"] == 40 and chosen["pi_h"]["step"] == 20 and chosen["pi_h"]["in_band"]
+    outside = select_checkpoints([{"step": 0, "success_rate": 0.0}, {"step": 5, "success_rate": 0.8}])
+    assert outside["pi_h"]["step"] == 5 and not outside["pi_h"]["in_band"] and "closest" in outside["pi_h"]["note"]
+    write_selection(tmp_path, rows, {"task": "lift"})
+    assert json.loads((tmp_path / "selected.json").read_text())["pi_star"]["checkpoint"] == "checkpoints/step_40.msgpack"
+
+
+def test_demos_of_another_action_mode_are_refused(tmp_path):
+    demos = point_mass_demos(1)
+
+    class TwoDimActions(PointMassEnv):
+        def __init__(self):
+            super().__init__()
+            import gymnasium as gym
+
+            self.action_space = gym.spaces.Box(-1, 1, (2,), np.float32)
+
+    with pytest.raises(ValueError, match="another env.action_mode"):
+        ExpertTrainer(TwoDimActions(), demos, tiny_config(), tmp_path, log=quiet)
