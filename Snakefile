@@ -20,9 +20,11 @@ wildcard_constraints:
 
 
 include: "workflow/rules/demos.smk"
+include: "workflow/rules/experts.smk"
 
 
 rule all:
     input:
         demo_files(),
+        expert_files(),
     default_target: True

@@ -33,13 +33,58 @@ demos:
     can: null
     square: null
 
+experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective policy pi_h)
+  total_steps:           # env steps of training, per task
+    lift: 100000
+    can: 300000
+    square: 500000
+  random_steps: 0        # uniform random actions before the policy acts (demos make these unnecessary)
+  start_training: 1000   # env steps collected before the first update
+  eval_every: 5000       # env steps between evaluations (each saves a checkpoint)
+  eval_episodes: 50      # seeded evaluation episodes of the deterministic policy per checkpoint
+  eval_seed: 100000      # evaluation episode j resets with eval_seed + j (the same for every checkpoint)
+  replay_capacity: 1000000  # online replay buffer size (Table 4: 1e6)
+  bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD)
+  log_every: 1000        # env steps between progress lines
+  seed: 0                # network initialisation, minibatch sampling and training episode seeds
+  sac:                   # the learner; defaults are the paper's Table 4 and RLPD's
+    hidden_dims: [256, 256, 256]  # MLP widths of actor and critics
+    actor_lr: 3.0e-4
+    critic_lr: 3.0e-4
+    temperature_lr: 3.0e-4
+    discount: 0.99
+    tau: 0.005           # target-network soft update
+    batch_size: 256      # per minibatch; half demos, half online (symmetric sampling)
+    utd_ratio: 5         # critic updates per env step
+    num_qs: 10           # critic ensemble size (LayerNorm critics)
+    num_min_qs: 2        # members drawn without replacement for the min in the TD target
+    critic_layer_norm: true
+    init_temperature: 1.0
+    target_entropy: null # null: -|A| / 2
+    backup_entropy: false  # entropy bonus in the TD target; off for sparse 0/1 rewards (true Q in [0, 1])
+
 scales:
   smoke:
     demos:
       n_episodes: 3
+    experts:
+      total_steps: {lift: 300, can: 300, square: 300}
+      start_training: 100
+      eval_every: 150
+      eval_episodes: 2
+      bc_warmstart_steps: 20
+      log_every: 100
+      replay_capacity: 10000
+      sac: {hidden_dims: [64, 64], batch_size: 32, utd_ratio: 1, num_qs: 2}
   lite:
     demos:
       n_episodes: 25
+    experts:
+      total_steps: {lift: 30000, can: 100000, square: 150000}
+      eval_every: 2500
+      eval_episodes: 20
+      bc_warmstart_steps: 3000
+      sac: {utd_ratio: 2, init_temperature: 0.01}
   paper:
     demos:
       n_episodes: 25

@@ -44,6 +44,10 @@ def test_shipped_config_is_valid(config):
         (lambda c: c["scales"]["lite"].update(demos={"seeds": 3}), "seeds"),
         (lambda c: c.update(tasks=["lift", "stack"]), "stack"),
         (lambda c: c.pop("env"), "env"),
+        (lambda c: c["experts"]["sac"].update(utd_ratio=0), "utd_ratio"),
+        (lambda c: c["experts"]["sac"].update(hidden_dims=[256, "wide"]), "wide"),
+        (lambda c: c["experts"]["total_steps"].update(stack=10), "stack"),
+        (lambda c: c["scales"]["smoke"]["experts"].update(sac={"ensemble": 3}), "ensemble"),
     ],
 )
 def test_schema_refuses_bad_configs_naming_the_key(config, change, named):
@@ -81,3 +85,19 @@ def test_typed_config_errors_name_the_field():
         dataclass_from_mapping(DemoConfig, {"noise": {"wrong_mode_prob": 2.0}}, "demos")
     with pytest.raises(ConfigError, match="demos.file: source is 'file'"):
         dataclass_from_mapping(DemoConfig, {"source": "file"}, "demos")
+
+
+def test_expert_settings_become_typed_configs(config):
+    from steerbench.config import expert_block_for_task, expert_job_from_settings
+
+    resolved = resolve_scale(config, "smoke")
+    job = expert_job_from_settings(
+        {"env": env_block_for_task(resolved, "lift"), "experts": expert_block_for_task(resolved, "lift")}
+    )
+    assert job.experts.total_steps == config["scales"]["smoke"]["experts"]["total_steps"]["lift"]
+    assert job.experts.sac.hidden_dims == (64, 64)  # a list in YAML, a (hashable) tuple here
+    assert job.experts.sac.discount == config["experts"]["sac"]["discount"]
+    paper = expert_block_for_task(resolve_scale(config, "paper"), "lift")
+    assert paper["sac"]["utd_ratio"] == 5 and paper["sac"]["num_qs"] == 10 and paper["sac"]["batch_size"] == 256
+    with pytest.raises(ConfigError, match=r"experts.sac.num_min_qs"):
+        expert_job_from_settings({"env": {"task": "lift"}, "experts": {"sac": {"num_qs": 2, "num_min_qs": 3}}})

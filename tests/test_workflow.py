@@ -79,3 +79,17 @@ def test_user_demo_file_is_checked_and_used(workdir):
     result = snakemake(workdir, "--cores", "1", "results/smoke/demos/lift.hdf5", "--configfile", use_mine)
     assert result.returncode == 0, result.stderr
     assert "imported" in (workdir / "results/smoke/logs/demos/lift.log").read_text()
+
+
+def test_tiny_expert_run_writes_eval_and_selection(workdir):
+    result = snakemake(workdir, "--cores", "1", "results/smoke/experts/lift/selected.json")
+    assert result.returncode == 0, result.stderr
+    expert = workdir / "results/smoke/experts/lift"
+    table = (expert / "eval.csv").read_text().splitlines()
+    assert table[0] == "step,success_rate,return,episode_length,q_mean,wall_s" and len(table) >= 3
+    selection = json.loads((expert / "selected.json").read_text())
+    assert (expert / selection["pi_star"]["checkpoint"]).is_file()
+    assert (expert / selection["pi_h"]["checkpoint"]).is_file()
+    assert selection["run"]["experts"]["total_steps"] == 300 and selection["run"]["git_revision"]
+    log = (workdir / "results/smoke/logs/experts/lift.log").read_text()
+    assert "[train] step 100/300" in log and "env steps/s" in log and "critic updates/s" in log

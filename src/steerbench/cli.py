@@ -63,6 +63,35 @@ def cmd_demos(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train_expert(args: argparse.Namespace) -> int:
+    """RLPD expert from the task's demos; resumes from ``--out-dir``/state.pkl when present."""
+    from .config import expert_block_for_task, expert_job_from_settings, to_jsonable
+    from .data.demos import load_demos
+    from .envs.tasks import ManipulationEnv
+    from .experts.train import ExpertTrainer, write_selection
+    from .provenance import provenance
+
+    if args.settings is not None:
+        settings = parse_settings(args.settings)
+    else:
+        resolved = resolve_scale(load_config_file(args.config), args.scale)
+        settings = {"env": env_block_for_task(resolved, args.task), "experts": expert_block_for_task(resolved, args.task)}
+    job = expert_job_from_settings(settings)
+    if job.env.task != args.task:
+        raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
+    env = ManipulationEnv(job.env)
+    demos = load_demos(args.demos, obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[job.env.action_mode])
+    print(f"[expert {args.task}] {demos.num_episodes} demos ({len(demos)} transitions) from {args.demos}", flush=True)
+    trainer = ExpertTrainer(env, demos, job.experts, args.out_dir, log=lambda line: print(line, flush=True))
+    rows = trainer.run()
+    record = {"task": args.task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts), **provenance()}
+    selection = write_selection(args.out_dir, rows, {"run": record})
+    print(f"[expert {args.task}] pi*: step {selection['pi_star']['step']} "
+          f"({selection['pi_star']['success_rate']:.0%}); pi_h: step {selection['pi_h']['step']} "
+          f"({selection['pi_h']['success_rate']:.0%}; {selection['pi_h']['note']})")
+    return 0
+
+
 def cmd_scripted_eval(args: argparse.Namespace) -> int:
     """Success rate of a scripted expert over seeded episodes (not a test: a measurement)."""
     from .config import dataclass_from_mapping
@@ -121,6 +150,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_settings_arguments(demos)
     demos.add_argument("--out", required=True, help="HDF5 file to write (robomimic layout)")
     demos.set_defaults(func=cmd_demos)
+
+    expert = commands.add_parser("train-expert", help="train one task's RLPD expert and select pi*/pi_h")
+    _add_settings_arguments(expert)
+    expert.add_argument("--demos", required=True, help="the task's demonstrations (robomimic HDF5)")
+    expert.add_argument("--out-dir", required=True, help="folder for eval.csv, selected.json, checkpoints/")
+    expert.set_defaults(func=cmd_train_expert)
 
     scripted = commands.add_parser("scripted-eval", help="measure a scripted expert's success rate")
     scripted.add_argument("--task", required=True, choices=sorted(TASKS))

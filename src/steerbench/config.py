@@ -23,6 +23,7 @@ import yaml
 
 from .envs.scripted import ExpertNoise
 from .envs.tasks import EnvConfig
+from .experts.train import ExpertConfig
 
 
 class ConfigError(ValueError):
@@ -72,6 +73,11 @@ def _check_type(value: Any, annotation: Any, where: str) -> Any:
             except ConfigError as error:
                 errors.append(str(error))
         raise ConfigError(errors[0])
+    if origin is tuple:
+        item_type = typing.get_args(annotation)[0]
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{where}: expected a list, got {value!r}")
+        return tuple(_check_type(item, item_type, f"{where}[{i}]") for i, item in enumerate(value))
     if dataclasses.is_dataclass(annotation):
         return dataclass_from_mapping(annotation, value, where)
     if annotation is bool:
@@ -106,8 +112,15 @@ def dataclass_from_mapping(cls: type, mapping: Any, where: str) -> Any:
     try:
         return cls(**values)
     except (ValueError, TypeError) as error:
+        # The dataclasses name their own block ("sac.num_min_qs: ..."); put the
+        # path above it in front ("experts.sac.num_min_qs: ...").
         message = str(error)
-        raise ConfigError(message if message.startswith(where.split(".")[0]) else f"{where}: {message}") from None
+        block = where.rsplit(".", 1)[-1]
+        if message.startswith(block + "."):
+            message = where[: len(where) - len(block)] + message
+        elif not message.startswith(where):
+            message = f"{where}: {message}"
+        raise ConfigError(message) from None
 
 
 def deep_merge(base: dict, override: dict) -> dict:
@@ -153,6 +166,29 @@ def demo_job_from_settings(settings: dict, where: str = "--settings") -> DemoJob
     env = dataclass_from_mapping(EnvConfig, settings["env"], "env")
     demos = dataclass_from_mapping(DemoConfig, settings["demos"], "demos")
     return DemoJob(env=env, demos=demos)
+
+
+def expert_block_for_task(resolved: dict, task: str) -> dict:
+    """The ``experts:`` block with the per-task step budget picked out."""
+    experts = dict(resolved["experts"])
+    budgets = experts.pop("total_steps")
+    return {**experts, "total_steps": budgets[task]}
+
+
+@dataclass(frozen=True)
+class ExpertJob:
+    """What one ``steerbench train-expert`` call needs."""
+
+    env: EnvConfig
+    experts: ExpertConfig
+
+
+def expert_job_from_settings(settings: dict, where: str = "--settings") -> ExpertJob:
+    if not isinstance(settings, dict) or set(settings) != {"env", "experts"}:
+        raise ConfigError(f"{where}: expected a mapping with keys 'env' and 'experts'")
+    env = dataclass_from_mapping(EnvConfig, settings["env"], "env")
+    experts = dataclass_from_mapping(ExpertConfig, settings["experts"], "experts")
+    return ExpertJob(env=env, experts=experts)
 
 
 def load_config_file(path: str | Path) -> dict:

@@ -49,3 +49,15 @@ def user_demo_file(wildcards):
     """A user's own robomimic HDF5 for this task, when config names one."""
     path = demo_settings(wildcards.task)["file"]
     return [path] if path else []
+
+
+def expert_job_json(wildcards):
+    """The resolved settings `steerbench train-expert --settings` takes, as JSON."""
+    experts = dict(CFG["experts"])
+    budgets = experts.pop("total_steps")
+    experts["total_steps"] = budgets[wildcards.task]
+    return json.dumps({"env": env_settings(wildcards.task), "experts": experts})
+
+
+def expert_files():
+    return expand(f"{RESULTS}/experts/{{task}}/selected.json", task=TASKS)

@@ -6,7 +6,7 @@ description: >
   typo fails before any job runs.
 type: object
 additionalProperties: false
-required: [scale, tasks, env, demos, scales]
+required: [scale, tasks, env, demos, experts, scales]
 
 $defs:
   task_name:
@@ -53,6 +53,46 @@ $defs:
           lift: {$ref: "#/$defs/demo_file"}
           can: {$ref: "#/$defs/demo_file"}
           square: {$ref: "#/$defs/demo_file"}
+  per_task_steps:
+    type: object
+    additionalProperties: false
+    properties:
+      lift: {type: integer, minimum: 1}
+      can: {type: integer, minimum: 1}
+      square: {type: integer, minimum: 1}
+  sac:
+    type: object
+    additionalProperties: false
+    properties:
+      hidden_dims: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+      actor_lr: {type: number, exclusiveMinimum: 0}
+      critic_lr: {type: number, exclusiveMinimum: 0}
+      temperature_lr: {type: number, exclusiveMinimum: 0}
+      discount: {type: number, minimum: 0, maximum: 1}
+      tau: {type: number, minimum: 0, maximum: 1}
+      batch_size: {type: integer, minimum: 2}
+      utd_ratio: {type: integer, minimum: 1}
+      num_qs: {type: integer, minimum: 1}
+      num_min_qs: {type: integer, minimum: 1}
+      critic_layer_norm: {type: boolean}
+      init_temperature: {type: number, exclusiveMinimum: 0}
+      target_entropy: {type: [number, "null"]}
+      backup_entropy: {type: boolean}
+  experts:
+    type: object
+    additionalProperties: false
+    properties:
+      total_steps: {$ref: "#/$defs/per_task_steps"}
+      random_steps: {type: integer, minimum: 0}
+      start_training: {type: integer, minimum: 0}
+      eval_every: {type: integer, minimum: 1}
+      eval_episodes: {type: integer, minimum: 1}
+      eval_seed: {type: integer, minimum: 0}
+      replay_capacity: {type: integer, minimum: 1}
+      bc_warmstart_steps: {type: integer, minimum: 0}
+      log_every: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      sac: {$ref: "#/$defs/sac"}
   overrides:
     type: object
     additionalProperties: false
@@ -60,6 +100,7 @@ $defs:
       tasks: {$ref: "#/properties/tasks"}
       env: {$ref: "#/$defs/env"}
       demos: {$ref: "#/$defs/demos"}
+      experts: {$ref: "#/$defs/experts"}
 
 properties:
   scale:
@@ -78,6 +119,11 @@ properties:
     allOf:
       - {$ref: "#/$defs/demos"}
       - required: [n_episodes, seed, max_attempts, noise, files]
+  experts:
+    allOf:
+      - {$ref: "#/$defs/experts"}
+      - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
+                   replay_capacity, bc_warmstart_steps, log_every, seed, sac]
   scales:
     type: object
     additionalProperties: false

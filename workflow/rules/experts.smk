@@ -1,0 +1,22 @@
+# RLPD experts: train from the demos, evaluate every checkpoint, select pi* and pi_h.
+# A killed job resumes from results/<scale>/experts/<task>/state.pkl when rerun.
+
+
+rule expert:
+    input:
+        demos=f"{RESULTS}/demos/{{task}}.hdf5",
+    output:
+        eval=f"{RESULTS}/experts/{{task}}/eval.csv",
+        selected=f"{RESULTS}/experts/{{task}}/selected.json",
+    params:
+        settings=expert_job_json,
+        out_dir=f"{RESULTS}/experts/{{task}}",
+    log:
+        f"{RESULTS}/logs/experts/{{task}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/experts/{{task}}.tsv"
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench train-expert --task {wildcards.task} --demos {input.demos} "
+        "--settings '{params.settings}' --out-dir {params.out_dir} > {log} 2>&1"
