@@ -112,3 +112,47 @@ def test_demos_of_another_action_mode_are_refused(tmp_path):
 
     with pytest.raises(ValueError, match="another env.action_mode"):
         ExpertTrainer(TwoDimActions(), demos, tiny_config(), tmp_path, log=quiet)
+
+
+def test_bundle_serves_pi_star_q_star_v_star_and_pi_h(tmp_path):
+    from steerbench.envs.tasks import EnvConfig, ManipulationEnv
+    from steerbench.experts.bundle import ExpertBundle
+    from steerbench.config import to_jsonable
+
+    # a real (tiny) Lift run, so the bundle is loaded exactly as the rule writes it
+    env = ManipulationEnv(EnvConfig(task="lift", horizon=20))
+    sac = SACConfig(hidden_dims=(16,), batch_size=8, utd_ratio=1, num_qs=2)
+    config = ExpertConfig(total_steps=40, start_training=10, eval_every=20, eval_episodes=1, log_every=40, replay_capacity=100, sac=sac)
+    from steerbench.data.demos import Transitions
+
+    obs, _ = env.reset(seed=0)
+    step = env.step(np.zeros(7, np.float32))
+    demos = Transitions(obs[None], np.zeros((1, 7), np.float32), np.zeros(1, np.float32), step[0][None],
+                        np.zeros(1, np.float32), np.zeros(1, np.int64))
+    rows = ExpertTrainer(env, demos, config, tmp_path, log=quiet).run()
+    write_selection(tmp_path, rows, {"run": {"env": to_jsonable(env.config), "experts": to_jsonable(config)}})
+
+    bundle = ExpertBundle.load(tmp_path)
+    states = np.stack([obs, step[0], obs])
+    actions = bundle.pi_star(states)
+    assert actions.shape == (3, 7) and np.all(np.abs(actions) <= 1)
+    assert bundle.pi_h(states).shape == (3, 7)
+    q = bundle.q_star(states, actions)
+    v = bundle.v_star(states)
+    assert q.shape == v.shape == (3,)
+    np.testing.assert_array_equal(v[0], v[2])  # fixed key: the same state, the same value
+    np.testing.assert_allclose(bundle.v_star(states[:1]), v[:1], rtol=1e-6)  # independent of the batch
+    # V*(s) is the average of Q*(s, a) over the documented draws a = tanh(mean + std * eps)
+    from steerbench.experts.bundle import V_KEY
+
+    noise = np.asarray(jax.random.normal(jax.random.PRNGKey(V_KEY), (bundle.v_samples, 7)))
+    means, log_stds = bundle.star.actor.apply_fn({"params": bundle.star.actor.params}, states)
+    manual = np.mean([bundle.q_star(states, np.tanh(means + np.exp(log_stds) * eps)) for eps in noise], axis=0)
+    np.testing.assert_allclose(v, manual, rtol=1e-4, atol=1e-6)
+
+
+def test_bundle_reports_a_missing_selection(tmp_path):
+    from steerbench.experts.bundle import ExpertBundle
+
+    with pytest.raises(FileNotFoundError, match="selected.json: no selection"):
+        ExpertBundle.load(tmp_path)

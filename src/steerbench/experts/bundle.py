@@ -1,0 +1,102 @@
+"""The expert bundle: pi*, Q*, V* and the human's corrective policy pi_h for one task.
+
+Loaded from an expert folder (``results/<scale>/experts/<task>/``) through its
+``selected.json``.  Every function is batched and jitted, because simulated
+humans call them every env step:
+
+- ``pi_star(obs)``: the best checkpoint's deterministic action, tanh(mean);
+- ``q_star(obs, actions)``: that checkpoint's critic, mean over the ensemble;
+- ``v_star(obs)``: E_{a ~ pi*(.|s)} Q*(s, a), a Monte-Carlo average over
+  ``v_samples`` actions drawn from pi*'s stochastic policy with a fixed key, so
+  the same state always gets the same value;
+- ``pi_h(obs)``: the deterministic action of the 50-70 % checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from flax import serialization
+
+from ..agents.sac import SACAgent
+from ..config import dataclass_from_mapping
+from ..envs.tasks import ACTION_DIMS, EnvConfig, obs_key_dims
+from .train import ExpertConfig
+
+V_SAMPLES = 16  # actions per state in the Monte-Carlo estimate of V*
+V_KEY = 0  # fixed PRNG key for those samples
+
+
+def load_agent(path: Path, template: SACAgent) -> SACAgent:
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: checkpoint named in selected.json is missing")
+    return serialization.from_bytes(template, path.read_bytes())
+
+
+@dataclass(frozen=True)
+class ExpertBundle:
+    task: str
+    star: SACAgent
+    human: SACAgent
+    selection: dict
+    v_samples: int = V_SAMPLES
+
+    @classmethod
+    def load(cls, expert_dir: str | Path, v_samples: int = V_SAMPLES) -> "ExpertBundle":
+        expert_dir = Path(expert_dir)
+        selected_path = expert_dir / "selected.json"
+        if not selected_path.is_file():
+            raise FileNotFoundError(f"{selected_path}: no selection; run the expert rule first")
+        selection = json.loads(selected_path.read_text())
+        try:
+            run = selection["run"]
+            env = dataclass_from_mapping(EnvConfig, run["env"], f"{selected_path}: run.env")
+            experts = dataclass_from_mapping(ExpertConfig, run["experts"], f"{selected_path}: run.experts")
+        except KeyError as missing:
+            raise ValueError(f"{selected_path}: missing key {missing}") from None
+        obs_dim = sum(obs_key_dims(env.task).values())
+        template = SACAgent.create(0, obs_dim, ACTION_DIMS[env.action_mode], experts.sac)
+        star = load_agent(expert_dir / selection["pi_star"]["checkpoint"], template)
+        human = load_agent(expert_dir / selection["pi_h"]["checkpoint"], template)
+        return cls(task=env.task, star=star, human=human, selection=selection, v_samples=v_samples)
+
+    def pi_star(self, observations) -> np.ndarray:
+        return np.asarray(self.star.eval_actions(jnp.asarray(observations)))
+
+    def pi_h(self, observations) -> np.ndarray:
+        return np.asarray(self.human.eval_actions(jnp.asarray(observations)))
+
+    def q_star(self, observations, actions) -> np.ndarray:
+        return np.asarray(mean_q(self.star, jnp.asarray(observations), jnp.asarray(actions)))
+
+    def v_star(self, observations) -> np.ndarray:
+        return np.asarray(monte_carlo_value(self.star, jnp.asarray(observations), self.v_samples))
+
+
+@jax.jit
+def mean_q(agent: SACAgent, observations, actions):
+    return agent.q_values(observations, actions).mean(axis=0)
+
+
+@partial(jax.jit, static_argnames="samples")
+def monte_carlo_value(agent: SACAgent, observations, samples: int):
+    """Mean of Q*(s, a) over ``samples`` actions a ~ pi*(.|s).
+
+    The same ``samples`` standard-normal draws are used for every state
+    (common random numbers), so V*(s) depends on s alone, not on its position
+    in the batch or on the batch's size.
+    """
+    means, log_stds = agent.actor.apply_fn({"params": agent.actor.params}, observations)
+    noise = jax.random.normal(jax.random.PRNGKey(V_KEY), (samples, means.shape[-1]))
+
+    def value_of_sample(eps):
+        actions = jnp.tanh(means + jnp.exp(log_stds) * eps)
+        return agent.q_values(observations, actions).mean(axis=0)
+
+    return jax.vmap(value_of_sample)(noise).mean(axis=0)
