@@ -312,10 +312,17 @@ class SACAgent(struct.PyTreeNode):
             lambda x: x.reshape(config.utd_ratio, config.batch_size, *x.shape[1:]), batch
         )
 
-        def body(agent, minibatch):
-            return agent._critic_step(minibatch)
+        # Carry only what the critic steps change; the actor and temperature
+        # (and their optimiser states) stay outside the loop as constants, so
+        # XLA does not thread, and copy, them through every iteration.
+        def body(carry, minibatch):
+            critic, target_params, rng = carry
+            agent, info = self.replace(critic=critic, target_critic_params=target_params, rng=rng)._critic_step(minibatch)
+            return (agent.critic, agent.target_critic_params, agent.rng), info
 
-        agent, critic_infos = jax.lax.scan(body, self, minibatches)
+        carry = (self.critic, self.target_critic_params, self.rng)
+        (critic, target_params, rng), critic_infos = jax.lax.scan(body, carry, minibatches)
+        agent = self.replace(critic=critic, target_critic_params=target_params, rng=rng)
         last = jax.tree_util.tree_map(lambda x: x[-1], minibatches)
         agent, actor_info = agent._actor_step(last)
         info = {name: value[-1] for name, value in critic_infos.items()}
