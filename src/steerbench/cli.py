@@ -92,6 +92,20 @@ def cmd_train_expert(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plot_experts(args: argparse.Namespace) -> int:
+    from .plots.expert_curves import plot_expert_curves, read_eval_tables
+
+    paths = {}
+    for item in args.eval_csv:
+        task, sep, path = item.partition("=")
+        if not sep:
+            raise ValueError(f"plot-experts: expected TASK=PATH, got {item!r}")
+        paths[task] = path
+    for path in plot_expert_curves(read_eval_tables(paths), Path(args.out).with_suffix(''), args.scale):
+        print(f"wrote {path}")
+    return 0
+
+
 def cmd_scripted_eval(args: argparse.Namespace) -> int:
     """Success rate of a scripted expert over seeded episodes (not a test: a measurement)."""
     from .config import dataclass_from_mapping
@@ -156,6 +170,12 @@ def build_parser() -> argparse.ArgumentParser:
     expert.add_argument("--demos", required=True, help="the task's demonstrations (robomimic HDF5)")
     expert.add_argument("--out-dir", required=True, help="folder for eval.csv, selected.json, checkpoints/")
     expert.set_defaults(func=cmd_train_expert)
+
+    curves = commands.add_parser("plot-experts", help="learning curves of the experts (PDF and PNG)")
+    curves.add_argument("eval_csv", nargs="+", help="TASK=path/to/eval.csv")
+    curves.add_argument("--out", required=True, help="output path; the .pdf and .png beside it are written")
+    curves.add_argument("--scale", required=True)
+    curves.set_defaults(func=cmd_plot_experts)
 
     scripted = commands.add_parser("scripted-eval", help="measure a scripted expert's success rate")
     scripted.add_argument("--task", required=True, choices=sorted(TASKS))

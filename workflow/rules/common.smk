@@ -60,4 +60,11 @@ def expert_job_json(wildcards):
 
 
 def expert_files():
-    return expand(f"{RESULTS}/experts/{{task}}/selected.json", task=TASKS)
+    return expand(f"{RESULTS}/experts/{{task}}/selected.json", task=TASKS) + [
+        f"{RESULTS}/experts/learning_curves.png"
+    ]
+
+
+def expert_eval_arguments(wildcards):
+    """TASK=path pairs for `steerbench plot-experts`."""
+    return " ".join(f"{task}={RESULTS}/experts/{task}/eval.csv" for task in TASKS)

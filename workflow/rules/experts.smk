@@ -20,3 +20,20 @@ rule expert:
     shell:
         "steerbench train-expert --task {wildcards.task} --demos {input.demos} "
         "--settings '{params.settings}' --out-dir {params.out_dir} > {log} 2>&1"
+
+
+rule expert_curves:
+    input:
+        expand(f"{RESULTS}/experts/{{task}}/eval.csv", task=TASKS),
+    output:
+        pdf=f"{RESULTS}/experts/learning_curves.pdf",
+        png=f"{RESULTS}/experts/learning_curves.png",
+    params:
+        tables=expert_eval_arguments,
+        scale=SCALE,
+    log:
+        f"{RESULTS}/logs/experts/learning_curves.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench plot-experts {params.tables} --out {output.pdf} --scale {params.scale} > {log} 2>&1"

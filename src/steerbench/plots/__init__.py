@@ -1,0 +1,1 @@
+"""One function per figure; each reads tidy tables only."""
