@@ -156,3 +156,11 @@ def test_bundle_reports_a_missing_selection(tmp_path):
 
     with pytest.raises(FileNotFoundError, match="selected.json: no selection"):
         ExpertBundle.load(tmp_path)
+
+
+def test_resume_with_other_settings_is_refused(tmp_path):
+    ExpertTrainer(PointMassEnv(), point_mass_demos(1), tiny_config(total_steps=100, eval_every=100), tmp_path, log=quiet).run()
+    changed = ExpertTrainer(PointMassEnv(), point_mass_demos(1), tiny_config(total_steps=100, eval_every=50), tmp_path, log=quiet)
+    with pytest.raises(ValueError, match="state.pkl: holds a run with other experts settings"):
+        changed.run()
+    assert (tmp_path / "state.pkl").is_file()  # nothing already computed is thrown away

@@ -18,6 +18,7 @@ episode ``j`` with ``eval_seed + j``, the same for every checkpoint.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import os
 import pickle
@@ -158,6 +159,7 @@ class ExpertTrainer:
             "elapsed": self.elapsed,
             "eval_rows": self.eval_rows,
             "bc_done": self.bc_done,
+            "settings": self._resumable_settings(),
         }
         atomic_write_bytes(self.state_path, pickle.dumps(state))
 
@@ -165,12 +167,24 @@ class ExpertTrainer:
         if not self.state_path.is_file():
             return False
         state = pickle.loads(self.state_path.read_bytes())
+        if state.get("settings") != self._resumable_settings():
+            raise ValueError(
+                f"{self.state_path}: holds a run with other experts settings than these (only total_steps may "
+                f"change between a run and its resume); move the folder away to start afresh. "
+                f"Saved: {state.get('settings')}; now: {self._resumable_settings()}"
+            )
         self.agent = serialization.from_bytes(self.agent, state["agent"])
         self.online.load_state(state["online"])
         self.rng.bit_generator.state = state["rng"]
         for name in ("step", "episode", "next_eval", "elapsed", "eval_rows", "bc_done"):
             setattr(self, name, state[name])
         return True
+
+    def _resumable_settings(self) -> dict:
+        """The settings a resume must share with the saved run (the budget may grow)."""
+        settings = dataclasses.asdict(self.config)
+        settings.pop("total_steps")
+        return settings
 
     def save_policy(self) -> Path:
         path = self.out_dir / "checkpoints" / f"step_{self.step}.msgpack"
