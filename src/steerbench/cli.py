@@ -23,6 +23,7 @@ from .config import (
     demo_block_for_task,
     demo_job_from_settings,
     env_block_for_task,
+    expert_block_for_task,
     load_config_file,
     parse_settings,
     resolve_scale,
@@ -30,12 +31,21 @@ from .config import (
 from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
 
 
-def _settings(args: argparse.Namespace) -> dict:
+# The config block each subcommand needs beside ``env``, and how to cut it for one task.
+TASK_BLOCKS = {"demos": demo_block_for_task, "experts": expert_block_for_task}
+
+
+def _settings(args: argparse.Namespace, block: str) -> dict:
     """The job's settings: ``--settings`` JSON, or the ``--config`` file resolved at ``--scale``."""
     if args.settings is not None:
         return parse_settings(args.settings)
     resolved = resolve_scale(load_config_file(args.config), args.scale)
-    return {"env": env_block_for_task(resolved, args.task), "demos": demo_block_for_task(resolved, args.task)}
+    return {"env": env_block_for_task(resolved, args.task), block: TASK_BLOCKS[block](resolved, args.task)}
+
+
+def _check_task(job, args: argparse.Namespace) -> None:
+    if job.env.task != args.task:
+        raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
 
 
 def _add_settings_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,9 +59,8 @@ def cmd_demos(args: argparse.Namespace) -> int:
     from .data.demos import import_demos
     from .data.scripted_demos import make_demo_file
 
-    job = demo_job_from_settings(_settings(args))
-    if job.env.task != args.task:
-        raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
+    job = demo_job_from_settings(_settings(args, "demos"))
+    _check_task(job, args)
     if job.demos.source == "file":
         transitions = import_demos(
             job.demos.file, args.out, obs_key_dims(args.task), ACTION_DIMS[job.env.action_mode]
@@ -65,20 +74,14 @@ def cmd_demos(args: argparse.Namespace) -> int:
 
 def cmd_train_expert(args: argparse.Namespace) -> int:
     """RLPD expert from the task's demos; resumes from ``--out-dir``/state.pkl when present."""
-    from .config import expert_block_for_task, expert_job_from_settings, to_jsonable
+    from .config import expert_job_from_settings, to_jsonable
     from .data.demos import load_demos
     from .envs.tasks import ManipulationEnv
     from .experts.train import ExpertTrainer, write_selection
     from .provenance import provenance
 
-    if args.settings is not None:
-        settings = parse_settings(args.settings)
-    else:
-        resolved = resolve_scale(load_config_file(args.config), args.scale)
-        settings = {"env": env_block_for_task(resolved, args.task), "experts": expert_block_for_task(resolved, args.task)}
-    job = expert_job_from_settings(settings)
-    if job.env.task != args.task:
-        raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
+    job = expert_job_from_settings(_settings(args, "experts"))
+    _check_task(job, args)
     env = ManipulationEnv(job.env)
     demos = load_demos(args.demos, obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[job.env.action_mode])
     print(f"[expert {args.task}] {demos.num_episodes} demos ({len(demos)} transitions) from {args.demos}", flush=True)

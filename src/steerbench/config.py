@@ -160,14 +160,6 @@ def demo_block_for_task(resolved: dict, task: str) -> dict:
     return demos
 
 
-def demo_job_from_settings(settings: dict, where: str = "--settings") -> DemoJob:
-    if not isinstance(settings, dict) or set(settings) != {"env", "demos"}:
-        raise ConfigError(f"{where}: expected a mapping with keys 'env' and 'demos'")
-    env = dataclass_from_mapping(EnvConfig, settings["env"], "env")
-    demos = dataclass_from_mapping(DemoConfig, settings["demos"], "demos")
-    return DemoJob(env=env, demos=demos)
-
-
 def expert_block_for_task(resolved: dict, task: str) -> dict:
     """The ``experts:`` block with the per-task step budget picked out."""
     experts = dict(resolved["experts"])
@@ -183,12 +175,21 @@ class ExpertJob:
     experts: ExpertConfig
 
 
-def expert_job_from_settings(settings: dict, where: str = "--settings") -> ExpertJob:
-    if not isinstance(settings, dict) or set(settings) != {"env", "experts"}:
-        raise ConfigError(f"{where}: expected a mapping with keys 'env' and 'experts'")
-    env = dataclass_from_mapping(EnvConfig, settings["env"], "env")
-    experts = dataclass_from_mapping(ExpertConfig, settings["experts"], "experts")
-    return ExpertJob(env=env, experts=experts)
+def job_from_settings(job_cls: type, settings: Any, where: str = "--settings") -> Any:
+    """A job dataclass (``DemoJob``, ``ExpertJob``) from its settings mapping, one block per field."""
+    names = [f.name for f in dataclasses.fields(job_cls)]
+    if not isinstance(settings, dict) or set(settings) != set(names):
+        raise ConfigError(f"{where}: expected a mapping with keys {' and '.join(repr(n) for n in names)}")
+    hints = typing.get_type_hints(job_cls)
+    return job_cls(**{name: dataclass_from_mapping(hints[name], settings[name], name) for name in names})
+
+
+def demo_job_from_settings(settings: Any, where: str = "--settings") -> DemoJob:
+    return job_from_settings(DemoJob, settings, where)
+
+
+def expert_job_from_settings(settings: Any, where: str = "--settings") -> "ExpertJob":
+    return job_from_settings(ExpertJob, settings, where)
 
 
 def load_config_file(path: str | Path) -> dict:
