@@ -45,6 +45,7 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   eval_seed: 100000      # evaluation episode j resets with eval_seed + j (the same for every checkpoint)
   replay_capacity: 1000000  # online replay buffer size (Table 4: 1e6)
   bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD)
+  critic_warmup_steps: 0 # env steps after start_training in which only the critic learns (keeps a BC actor intact)
   log_every: 1000        # env steps between progress lines
   seed: 0                # network initialisation, minibatch sampling and training episode seeds
   sac:                   # the learner; defaults are the paper's Table 4 and RLPD's
@@ -80,10 +81,11 @@ scales:
     demos:
       n_episodes: 25
     experts:
-      total_steps: {lift: 30000, can: 100000, square: 150000}
+      total_steps: {lift: 20000, can: 100000, square: 150000}
       eval_every: 2500
-      eval_episodes: 20
+      eval_episodes: 50
       bc_warmstart_steps: 3000
+      critic_warmup_steps: 4000
       sac: {utd_ratio: 2, init_temperature: 0.01}
   paper:
     demos:

@@ -8,7 +8,8 @@ critics) this times, in one process:
 - ``fused``: :meth:`SACAgent.update`, all UTD critic steps in one ``lax.scan``;
 - ``unrolled``: the same maths written the way the RLPD reference writes it,
   one minibatch per critic step in a Python loop inside ``jit`` (unrolled at
-  trace time, so the compiled program holds UTD copies of the critic step);
+  trace time, so the compiled program holds UTD copies of the critic step),
+  each step sampling its own next actions;
 
 and reports each against a roofline: the update's FLOPs (XLA's own cost
 analysis of the compiled program) divided by this machine's measured float32
@@ -44,15 +45,21 @@ def matmul_flops_per_s(size: int = 1024, repeats: int = 20) -> float:
 
 @jax.jit
 def update_unrolled(agent: SACAgent, batch):
-    """RLPD-reference style: a Python loop over the UTD minibatches, unrolled when traced."""
+    """RLPD-reference style: a Python loop over the UTD minibatches, unrolled when traced.
+
+    As in RLPD's ``SACLearner.update``, each critic step samples its own next
+    actions; the critic step itself (subsampled target ensemble, loss, Adam,
+    soft update) is the same code as the fused update's.
+    """
     config = agent.config
     infos = []
     for k in range(config.utd_ratio):
         minibatch = jax.tree_util.tree_map(lambda x: x[k * config.batch_size : (k + 1) * config.batch_size], batch)
-        agent, info = agent._critic_step(minibatch)
+        rng, key = jax.random.split(agent.rng)
+        next_actions, next_log_probs = agent.next_actions(key, minibatch["next_observations"])
+        agent, info = agent.replace(rng=rng)._critic_step(minibatch, next_actions, next_log_probs)
         infos.append(info)
-    last = jax.tree_util.tree_map(lambda x: x[-config.batch_size :], batch)
-    agent, actor_info = agent._actor_step(last)
+    agent, actor_info = agent._actor_step(minibatch)
     return agent, {**infos[-1], **actor_info}
 
 

@@ -85,7 +85,7 @@ def test_checkpoint_round_trip_is_bit_exact(tmp_path):
     assert restored.load_state()
     for a, b in zip(jax.tree_util.tree_leaves(trainer.agent), jax.tree_util.tree_leaves(restored.agent)):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
-    assert restored.online.size == trainer.online.size == 200
+    assert restored.online.size == trainer.online.size >= 200  # runs end at an episode boundary
     np.testing.assert_array_equal(restored.online.data["observations"], trainer.online.data["observations"])
     assert restored.rng.bit_generator.state == trainer.rng.bit_generator.state
 
@@ -164,3 +164,22 @@ def test_resume_with_other_settings_is_refused(tmp_path):
     with pytest.raises(ValueError, match="state.pkl: holds a run with other experts settings"):
         changed.run()
     assert (tmp_path / "state.pkl").is_file()  # nothing already computed is thrown away
+
+
+def test_bc_warm_start_then_critic_warm_up_before_the_actor_learns(tmp_path):
+    # updates happen at env steps 50..end (the run ends at the episode boundary at or after 200);
+    # the actor joins from step 50 + 100 = 150 on
+    config = tiny_config(total_steps=200, start_training=50, eval_every=200, eval_episodes=1,
+                         bc_warmstart_steps=10, critic_warmup_steps=100)
+    trainer = ExpertTrainer(PointMassEnv(), point_mass_demos(2), config, tmp_path, log=quiet)
+    trainer.run()
+    end = trainer.step
+    assert end >= 200
+    assert int(trainer.agent.actor.step) == 10 + (end - 150 + 1)
+    assert int(trainer.agent.critic.step) == (end - 50 + 1) * TINY_SAC.utd_ratio
+    assert int(trainer.agent.temperature.step) == end - 150 + 1
+
+
+def test_negative_budgets_are_refused_by_name():
+    with pytest.raises(ValueError, match="experts.critic_warmup_steps"):
+        tiny_config(critic_warmup_steps=-1)

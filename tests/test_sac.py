@@ -8,7 +8,9 @@ import pytest
 from steerbench.agents.sac import (
     SACAgent,
     SACConfig,
+    CriticEnsemble,
     actor_loss,
+    bc_loss,
     critic_loss,
     sample_tanh_gaussian,
     td_target,
@@ -79,8 +81,25 @@ def test_buffer_wraps_around_and_sampling_is_seeded():
         ReplayBuffer(1, 1, 3).sample(np.random.default_rng(0), 1)
 
 
-def test_one_fused_update_runs_all_critic_steps_and_is_deterministic():
-    config = SACConfig(hidden_dims=(16, 16), batch_size=4, utd_ratio=3, num_qs=4)
+def test_bc_loss_is_the_squared_error_to_the_clipped_demo_action():
+    policy = jnp.array([[0.5, 1.0]])
+    demo = jnp.array([[0.0, 1.7]])  # 1.7 counts as 1: the policy's actions are squashed into (-1, 1)
+    np.testing.assert_allclose(bc_loss(policy, demo), (0.25 + 0.0) / 2)
+
+
+def test_gathered_target_members_equal_the_full_ensembles_rows():
+    config = SACConfig(hidden_dims=(8,), num_qs=5)
+    agent = SACAgent.create(seed=0, obs_dim=3, action_dim=2, config=config)
+    obs, actions = jnp.ones((4, 3)), jnp.zeros((4, 2))
+    full = agent.q_values(obs, actions)
+    subset = jnp.array([4, 1])
+    params = jax.tree_util.tree_map(lambda p: p[subset], agent.critic.params)
+    gathered = CriticEnsemble(config.hidden_dims, config.critic_layer_norm, 2).apply({"params": params}, obs, actions)
+    np.testing.assert_allclose(gathered, full[subset], rtol=1e-6)
+
+
+def tiny_agent_and_batch(utd_ratio=3):
+    config = SACConfig(hidden_dims=(16, 16), batch_size=4, utd_ratio=utd_ratio, num_qs=4)
     agent = SACAgent.create(seed=0, obs_dim=3, action_dim=2, config=config)
     rng = np.random.default_rng(0)
     n = config.utd_ratio * config.batch_size
@@ -91,6 +110,24 @@ def test_one_fused_update_runs_all_critic_steps_and_is_deterministic():
         "masks": np.ones(n, np.float32),
         "next_observations": rng.normal(size=(n, 3)).astype(np.float32),
     }
+    return agent, batch
+
+
+def test_critic_only_update_leaves_the_actor_and_temperature_alone():
+    agent, batch = tiny_agent_and_batch()
+    new_agent, info = agent.update(batch, update_actor=False)
+    assert int(new_agent.critic.step) == 3 and int(new_agent.actor.step) == 0
+    for before, after in ((agent.actor.params, new_agent.actor.params),
+                          (agent.temperature.params, new_agent.temperature.params)):
+        for a, b in zip(jax.tree_util.tree_leaves(before), jax.tree_util.tree_leaves(after)):
+            np.testing.assert_array_equal(a, b)
+    assert "actor_loss" not in info and np.isfinite(float(info["critic_loss"]))
+
+
+def test_one_fused_update_runs_all_critic_steps_and_is_deterministic():
+    agent, batch = tiny_agent_and_batch()
+    config = agent.config
+    n = config.utd_ratio * config.batch_size
     compiled_before = SACAgent.update._cache_size()
     new_agent, info = agent.update(batch)
     again, _ = agent.update(batch)

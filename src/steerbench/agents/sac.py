@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import Sequence
 
 import flax.linen as nn
@@ -168,6 +169,11 @@ def actor_loss(log_probs, qs, temperature):
     return jnp.mean(temperature * log_probs - jnp.mean(qs, axis=0))
 
 
+def bc_loss(policy_actions, demo_actions):
+    """Mean squared error between the policy's deterministic actions and the demos' (clipped to [-1, 1])."""
+    return jnp.mean((policy_actions - jnp.clip(demo_actions, -1.0, 1.0)) ** 2)
+
+
 def temperature_loss(temperature, entropy, target_entropy):
     """alpha * (H - H_target): the gradient lowers alpha when entropy exceeds its target."""
     return temperature * (entropy - target_entropy)
@@ -244,16 +250,25 @@ class SACAgent(struct.PyTreeNode):
 
     # -- learning -------------------------------------------------------------
 
-    def _critic_step(self, batch):
+    def next_actions(self, key, next_observations):
+        """a' ~ pi(.|s') and log pi(a'|s') for the TD target."""
+        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, next_observations)
+        return sample_tanh_gaussian(key, means, log_stds)
+
+    def _critic_step(self, batch, next_actions, next_log_probs):
+        """One critic step on ``batch`` given the sampled next actions (the actor is fixed meanwhile)."""
         config = self.config
-        rng, action_key, subset_key = jax.random.split(self.rng, 3)
+        rng, subset_key = jax.random.split(self.rng)
         temperature = self.temperature.apply_fn({"params": self.temperature.params})
-        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, batch["next_observations"])
-        next_actions, next_log_probs = sample_tanh_gaussian(action_key, means, log_stds)
-        next_qs = self.critic.apply_fn({"params": self.target_critic_params}, batch["next_observations"], next_actions)
+        # Only the members that enter the min are evaluated: the subset's
+        # parameters are gathered and run as a num_min_qs-member ensemble
+        # (as RLPD does), rather than running all num_qs and discarding most.
         subset = jax.random.choice(subset_key, config.num_qs, (config.num_min_qs,), replace=False)
+        subset_params = jax.tree_util.tree_map(lambda p: p[subset], self.target_critic_params)
+        target_def = CriticEnsemble(config.hidden_dims, config.critic_layer_norm, config.num_min_qs)
+        next_qs = target_def.apply({"params": subset_params}, batch["next_observations"], next_actions)
         targets = td_target(
-            batch["rewards"], batch["masks"], next_qs[subset], next_log_probs, temperature,
+            batch["rewards"], batch["masks"], next_qs, next_log_probs, temperature,
             config.discount, config.backup_entropy,
         )
 
@@ -291,25 +306,43 @@ class SACAgent(struct.PyTreeNode):
 
     @jax.jit
     def bc_update(self, batch):
-        """One behaviour-cloning step of the actor: maximise log pi(a_demo | s) (warm start)."""
+        """One behaviour-cloning step of the actor: the deterministic action tanh(mean) regressed on the demos.
+
+        Squared error, not the log-likelihood: on near-deterministic scripted
+        demos the likelihood drives the log-std to its floor (loss about -20),
+        and the resulting policy failed every Lift evaluation episode, whereas
+        this loss reaches 70-100 % (docs/expert_training_log.md).  The log-std
+        head is left at its initialisation, so exploration starts broad and
+        the temperature tuning narrows it.
+        """
 
         def loss_fn(params):
-            means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
-            return -jnp.mean(tanh_gaussian_log_prob(means, log_stds, batch["actions"]))
+            means, _ = self.actor.apply_fn({"params": params}, batch["observations"])
+            return bc_loss(jnp.tanh(means), batch["actions"])
 
         loss, grads = jax.value_and_grad(loss_fn)(self.actor.params)
         return self.replace(actor=self.actor.apply_gradients(grads=grads)), {"bc_loss": loss}
 
-    @jax.jit
-    def update(self, batch):
+    @partial(jax.jit, static_argnames="update_actor")
+    def update(self, batch, update_actor: bool = True):
         """All ``utd_ratio`` critic steps, then one actor/temperature step, in one compiled call.
+
+        ``update_actor=False`` does the critic steps only (the critic warm-up
+        after a behaviour-cloning start, so the actor does not follow an
+        untrained critic away from the demos).
 
         ``batch`` holds ``utd_ratio * batch_size`` rows per field (minibatch k is
         rows k*B..(k+1)*B, as :func:`steerbench.data.replay.sample_symmetric` lays them out).
         """
         config = self.config
+        # The actor does not change during the critic steps, so a' ~ pi(.|s')
+        # for all utd_ratio minibatches comes from one batched actor call
+        # before the loop instead of one small call per step.
+        rng, actions_key = jax.random.split(self.rng)
+        next_actions, next_log_probs = self.next_actions(actions_key, batch["next_observations"])
         minibatches = jax.tree_util.tree_map(
-            lambda x: x.reshape(config.utd_ratio, config.batch_size, *x.shape[1:]), batch
+            lambda x: x.reshape(config.utd_ratio, config.batch_size, *x.shape[1:]),
+            (batch, next_actions, next_log_probs),
         )
 
         # Carry only what the critic steps change; the actor and temperature
@@ -317,14 +350,18 @@ class SACAgent(struct.PyTreeNode):
         # XLA does not thread, and copy, them through every iteration.
         def body(carry, minibatch):
             critic, target_params, rng = carry
-            agent, info = self.replace(critic=critic, target_critic_params=target_params, rng=rng)._critic_step(minibatch)
+            agent = self.replace(critic=critic, target_critic_params=target_params, rng=rng)
+            agent, info = agent._critic_step(*minibatch)
             return (agent.critic, agent.target_critic_params, agent.rng), info
 
-        carry = (self.critic, self.target_critic_params, self.rng)
+        carry = (self.critic, self.target_critic_params, rng)
         (critic, target_params, rng), critic_infos = jax.lax.scan(body, carry, minibatches)
         agent = self.replace(critic=critic, target_critic_params=target_params, rng=rng)
-        last = jax.tree_util.tree_map(lambda x: x[-1], minibatches)
-        agent, actor_info = agent._actor_step(last)
+        last = jax.tree_util.tree_map(lambda x: x[-1], minibatches[0])
         info = {name: value[-1] for name, value in critic_infos.items()}
-        info.update(actor_info)
+        if update_actor:
+            agent, actor_info = agent._actor_step(last)
+            info.update(actor_info)
+        else:
+            info["temperature"] = agent.temperature.apply_fn({"params": agent.temperature.params})
         return agent, info

@@ -61,12 +61,19 @@ class ReplayBuffer:
         return {name: values[rows] for name, values in self.data.items()}
 
     def state(self) -> dict:
-        """Everything needed to restore the buffer exactly (for checkpoints)."""
-        return {"data": {k: v[: self.capacity] for k, v in self.data.items()}, "size": self.size, "cursor": self.cursor}
+        """Everything needed to restore the buffer exactly (for checkpoints).
+
+        Only the filled rows: a 1e6-row buffer a few thousand steps into
+        training would otherwise write about 190 MB of zeros per checkpoint.
+        """
+        return {"data": {k: v[: self.size].copy() for k, v in self.data.items()}, "size": self.size, "cursor": self.cursor}
 
     def load_state(self, state: dict) -> None:
+        size = int(state["size"])
+        if size > self.capacity:
+            raise ValueError(f"replay state holds {size} rows, more than this buffer's capacity {self.capacity}")
         for name in FIELDS:
-            self.data[name][...] = state["data"][name]
+            self.data[name][:size] = state["data"][name][:size]
         self.size = int(state["size"])
         self.cursor = int(state["cursor"])
 

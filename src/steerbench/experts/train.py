@@ -1,8 +1,13 @@
 """Train an RLPD expert: SAC from demonstrations with symmetric sampling, resumable.
 
-Loop: act with the stochastic policy (after ``random_steps`` uniform actions),
-store the transition online, and from ``start_training`` on call the fused
-``update`` once per env step on a ``utd_ratio * batch_size`` symmetric batch.
+Loop: optionally behaviour-clone the actor on the demos first
+(``bc_warmstart_steps``); act with the stochastic policy (after
+``random_steps`` uniform actions), store the transition online, and from
+``start_training`` on call the fused ``update`` once per env step on a
+``utd_ratio * batch_size`` symmetric batch.  For the first
+``critic_warmup_steps`` of those the actor stays frozen, so that a
+behaviour-cloned actor is not dragged away from the demos by a critic that has
+not yet learned anything.
 At episode boundaries past each ``eval_every`` mark the deterministic policy is
 evaluated on the fixed seeded evaluation episodes, a row goes to ``eval.csv``,
 the policy is saved as ``checkpoints/step_<n>.msgpack`` and the whole training
@@ -51,6 +56,7 @@ class ExpertConfig:
     eval_seed: int = 100_000  # evaluation episode j resets with eval_seed + j
     replay_capacity: int = 1_000_000
     bc_warmstart_steps: int = 0  # behaviour-cloning steps of the actor on the demos before RL (0: off)
+    critic_warmup_steps: int = 0  # env steps after start_training with critic-only updates (actor frozen)
     log_every: int = 1_000
     seed: int = 0
     sac: SACConfig = field(default_factory=SACConfig)
@@ -59,6 +65,9 @@ class ExpertConfig:
         for name in ("total_steps", "eval_every", "eval_episodes", "replay_capacity", "log_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"experts.{name}: expected a positive integer, got {getattr(self, name)}")
+        for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"experts.{name}: expected a non-negative integer, got {getattr(self, name)}")
 
 
 # -- small pieces ------------------------------------------------------------------
@@ -254,7 +263,8 @@ class ExpertTrainer:
             window_steps += 1
             if self.step >= config.start_training:
                 batch = sample_symmetric(self.online, self.demos, self.rng, sac.batch_size, sac.utd_ratio)
-                self.agent, update_info = self.agent.update(batch)
+                update_actor = self.step >= config.start_training + config.critic_warmup_steps
+                self.agent, update_info = self.agent.update(batch, update_actor=update_actor)
                 window_updates += sac.utd_ratio
             if terminated or truncated:
                 recent.append(bool(info["success"]))
