@@ -58,7 +58,8 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
     batch_size: 256      # per minibatch; half demos, half online (symmetric sampling)
     utd_ratio: 5         # critic updates per env step
     num_qs: 10           # critic ensemble size (LayerNorm critics)
-    num_min_qs: 2        # members drawn without replacement for the min in the TD target
+    num_min_qs: 2        # members drawn without replacement for the min in the TD target (RLPD's sparse-reward
+                         # AntMaze setting is 1: with 0/1 rewards the min over a pair compounds into a negative bias)
     critic_layer_norm: true
     init_temperature: 1.0
     target_entropy: null # null: -|A| / 2
@@ -86,7 +87,7 @@ scales:
       eval_episodes: 50
       bc_warmstart_steps: 3000
       critic_warmup_steps: 4000
-      sac: {utd_ratio: 2, init_temperature: 0.01}
+      sac: {utd_ratio: 2, init_temperature: 0.01, num_min_qs: 1}
   paper:
     demos:
       n_episodes: 25
