@@ -44,7 +44,8 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   eval_episodes: 50      # seeded evaluation episodes of the deterministic policy per checkpoint
   eval_seed: 100000      # evaluation episode j resets with eval_seed + j (the same for every checkpoint)
   replay_capacity: 1000000  # online replay buffer size (Table 4: 1e6)
-  bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD)
+  bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD);
+                         # squared error on the deterministic action, then a fresh Adam state for RL
   critic_warmup_steps: 0 # env steps after start_training in which only the critic learns (keeps a BC actor intact)
   log_every: 1000        # env steps between progress lines
   seed: 0                # network initialisation, minibatch sampling and training episode seeds

@@ -306,22 +306,36 @@ class SACAgent(struct.PyTreeNode):
 
     @jax.jit
     def bc_update(self, batch):
-        """One behaviour-cloning step of the actor: the deterministic action tanh(mean) regressed on the demos.
+        """One behaviour-cloning step of the actor on demo transitions (the warm start).
 
-        Squared error, not the log-likelihood: on near-deterministic scripted
-        demos the likelihood drives the log-std to its floor (loss about -20),
-        and the resulting policy failed every Lift evaluation episode, whereas
-        this loss reaches 70-100 % (docs/expert_training_log.md).  The log-std
-        head is left at its initialisation, so exploration starts broad and
-        the temperature tuning narrows it.
+        The mean is fitted by the squared error of the deterministic action
+        tanh(mean) to the demo action.  Not by the log-likelihood: on
+        near-deterministic scripted demos that drives the log-std to its floor
+        (loss about -20), and the resulting policy failed every Lift
+        evaluation episode, whereas this loss reaches 70-100 %
+        (docs/expert_training_log.md).  The log-std is then fitted by the
+        likelihood with the mean held fixed, so it settles at the spread of
+        the demos around the fitted mean instead of collapsing, and the
+        exploring policy starts out acting like the demos.
         """
 
         def loss_fn(params):
-            means, _ = self.actor.apply_fn({"params": params}, batch["observations"])
-            return bc_loss(jnp.tanh(means), batch["actions"])
+            means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
+            spread_nll = -jnp.mean(tanh_gaussian_log_prob(jax.lax.stop_gradient(means), log_stds, batch["actions"]))
+            return bc_loss(jnp.tanh(means), batch["actions"]) + spread_nll / means.shape[-1], spread_nll
 
-        loss, grads = jax.value_and_grad(loss_fn)(self.actor.params)
-        return self.replace(actor=self.actor.apply_gradients(grads=grads)), {"bc_loss": loss}
+        (loss, spread_nll), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
+        actor = self.actor.apply_gradients(grads=grads)
+        return self.replace(actor=actor), {"bc_loss": loss, "bc_spread_nll": spread_nll}
+
+    def fresh_actor_optimizer(self) -> "SACAgent":
+        """The actor with a new Adam state, for the switch from behaviour cloning to RL.
+
+        Adam's second moments from a converged BC fit are tiny, so the first
+        RL gradients would be scaled up several-fold and move every weight at
+        once; after 12 such steps the Lift BC policy went from 76 % to 0 %.
+        """
+        return self.replace(actor=self.actor.replace(opt_state=self.actor.tx.init(self.actor.params)))
 
     @partial(jax.jit, static_argnames="update_actor")
     def update(self, batch, update_actor: bool = True):

@@ -118,8 +118,9 @@ def bc_warmstart(agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: i
     for i in range(steps):
         agent, info = agent.bc_update(demos.sample(rng, batch_size))
         if (i + 1) % max(1, steps // 5) == 0:
-            log(f"[bc] step {i + 1}/{steps}: bc_loss {float(info['bc_loss']):.3f}")
-    return agent
+            log(f"[bc] step {i + 1}/{steps}: bc_loss {float(info['bc_loss']):.3f}, "
+                f"spread nll {float(info['bc_spread_nll']):.3f}")
+    return agent.fresh_actor_optimizer() if steps else agent
 
 
 # -- the trainer ---------------------------------------------------------------------
