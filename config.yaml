@@ -88,7 +88,7 @@ scales:
       eval_episodes: 50
       bc_warmstart_steps: 3000
       critic_warmup_steps: 4000
-      sac: {utd_ratio: 2, init_temperature: 0.01, num_min_qs: 1}
+      sac: {utd_ratio: 2, init_temperature: 0.01, actor_lr: 3.0e-5}
   paper:
     demos:
       n_episodes: 25
