@@ -46,6 +46,7 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   replay_capacity: 1000000  # online replay buffer size (Table 4: 1e6)
   bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD);
                          # squared error on the deterministic action, then a fresh Adam state for RL
+  bc_lr: 3.0e-4          # Adam learning rate of the warm start
   critic_warmup_steps: 0 # env steps after start_training in which only the critic learns (keeps a BC actor intact)
   log_every: 1000        # env steps between progress lines
   seed: 0                # network initialisation, minibatch sampling and training episode seeds

@@ -90,6 +90,7 @@ $defs:
       eval_seed: {type: integer, minimum: 0}
       replay_capacity: {type: integer, minimum: 1}
       bc_warmstart_steps: {type: integer, minimum: 0}
+      bc_lr: {type: number, exclusiveMinimum: 0}
       critic_warmup_steps: {type: integer, minimum: 0}
       log_every: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
@@ -124,7 +125,7 @@ properties:
     allOf:
       - {$ref: "#/$defs/experts"}
       - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
-                   replay_capacity, bc_warmstart_steps, critic_warmup_steps, log_every, seed, sac]
+                   replay_capacity, bc_warmstart_steps, bc_lr, critic_warmup_steps, log_every, seed, sac]
   scales:
     type: object
     additionalProperties: false

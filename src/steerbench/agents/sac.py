@@ -203,7 +203,7 @@ class SACAgent(struct.PyTreeNode):
         actor = TrainState.create(
             apply_fn=actor_def.apply,
             params=actor_def.init(actor_key, observations)["params"],
-            tx=optax.adam(config.actor_lr),
+            tx=optax.adam(config.actor_lr),  # the same as actor_optimizer()
         )
         critic_params = critic_def.init(critic_key, observations, actions)["params"]
         critic = TrainState.create(apply_fn=critic_def.apply, params=critic_params, tx=optax.adam(config.critic_lr))
@@ -328,14 +328,20 @@ class SACAgent(struct.PyTreeNode):
         actor = self.actor.apply_gradients(grads=grads)
         return self.replace(actor=actor), {"bc_loss": loss, "bc_spread_nll": spread_nll}
 
-    def fresh_actor_optimizer(self) -> "SACAgent":
-        """The actor with a new Adam state, for the switch from behaviour cloning to RL.
+    def with_actor_optimizer(self, tx: optax.GradientTransformation) -> "SACAgent":
+        """The actor with optimiser ``tx`` and a fresh state for it.
 
-        Adam's second moments from a converged BC fit are tiny, so the first
-        RL gradients would be scaled up several-fold and move every weight at
-        once; after 12 such steps the Lift BC policy went from 76 % to 0 %.
+        Behaviour cloning runs with its own learning rate, and RL then starts
+        from a new Adam state: Adam's second moments from a converged BC fit
+        are tiny, so the first RL gradients would be scaled up several-fold
+        and move every weight at once (after 12 such steps the Lift BC policy
+        went from 76 % to 0 %).
         """
-        return self.replace(actor=self.actor.replace(opt_state=self.actor.tx.init(self.actor.params)))
+        return self.replace(actor=self.actor.replace(tx=tx, opt_state=tx.init(self.actor.params)))
+
+    def actor_optimizer(self) -> optax.GradientTransformation:
+        """The RL actor optimiser of this config."""
+        return optax.adam(self.config.actor_lr)
 
     @partial(jax.jit, static_argnames="update_actor")
     def update(self, batch, update_actor: bool = True):

@@ -35,6 +35,7 @@ from typing import Callable
 
 import jax
 import numpy as np
+import optax
 from flax import serialization
 
 from ..agents.sac import SACAgent, SACConfig
@@ -56,6 +57,7 @@ class ExpertConfig:
     eval_seed: int = 100_000  # evaluation episode j resets with eval_seed + j
     replay_capacity: int = 1_000_000
     bc_warmstart_steps: int = 0  # behaviour-cloning steps of the actor on the demos before RL (0: off)
+    bc_lr: float = 3e-4  # Adam learning rate of the warm start (its own: sac.actor_lr may be lower for fine-tuning)
     critic_warmup_steps: int = 0  # env steps after start_training with critic-only updates (actor frozen)
     log_every: int = 1_000
     seed: int = 0
@@ -114,13 +116,19 @@ def evaluate(agent: SACAgent, env, episodes: int, seed: int) -> dict:
     }
 
 
-def bc_warmstart(agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: int, rng: np.random.Generator, log):
+def bc_warmstart(
+    agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: int, lr: float, rng: np.random.Generator, log
+) -> SACAgent:
+    """``steps`` behaviour-cloning steps of the actor with Adam at ``lr``; RL then starts with a fresh optimiser."""
+    if steps == 0:
+        return agent
+    agent = agent.with_actor_optimizer(optax.adam(lr))
     for i in range(steps):
         agent, info = agent.bc_update(demos.sample(rng, batch_size))
         if (i + 1) % max(1, steps // 5) == 0:
             log(f"[bc] step {i + 1}/{steps}: bc_loss {float(info['bc_loss']):.3f}, "
                 f"spread nll {float(info['bc_spread_nll']):.3f}")
-    return agent.fresh_actor_optimizer() if steps else agent
+    return agent.with_actor_optimizer(agent.actor_optimizer())
 
 
 # -- the trainer ---------------------------------------------------------------------
@@ -235,7 +243,7 @@ class ExpertTrainer:
         started = time.perf_counter()
         if not self.bc_done:
             self.agent = bc_warmstart(
-                self.agent, self.demos, config.bc_warmstart_steps, sac.batch_size, self.rng, self.log
+                self.agent, self.demos, config.bc_warmstart_steps, sac.batch_size, config.bc_lr, self.rng, self.log
             )
             self.bc_done = True
         recent = deque(maxlen=20)
