@@ -84,12 +84,10 @@ scales:
     demos:
       n_episodes: 25
     experts:
-      total_steps: {lift: 20000, can: 100000, square: 150000}
-      eval_every: 2500
+      total_steps: {lift: 40000, can: 100000, square: 150000}
+      eval_every: 5000
       eval_episodes: 50
-      bc_warmstart_steps: 3000
-      critic_warmup_steps: 4000
-      sac: {utd_ratio: 2, init_temperature: 0.01, actor_lr: 3.0e-5}
+      sac: {utd_ratio: 2, init_temperature: 0.01, num_min_qs: 1}
   paper:
     demos:
       n_episodes: 25
