@@ -84,10 +84,10 @@ scales:
     demos:
       n_episodes: 25
     experts:
-      total_steps: {lift: 40000, can: 100000, square: 150000}
+      total_steps: {lift: 100000, can: 100000, square: 150000}
       eval_every: 5000
       eval_episodes: 50
-      sac: {utd_ratio: 2, init_temperature: 0.01, num_min_qs: 1}
+      sac: {utd_ratio: 2, init_temperature: 0.01}
   paper:
     demos:
       n_episodes: 25
