@@ -5,6 +5,7 @@ executor: slurm
 jobs: 200
 latency-wait: 60
 rerun-incomplete: true
+keep-incomplete: true   # a killed expert keeps its partial eval.csv; the rerun resumes from state.pkl
 keep-going: true
 printshellcmds: true
 default-resources:
