@@ -34,13 +34,12 @@ def trained(tmp_path_factory):
 
 def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained):
     out, rows = trained
-    # each evaluation happens at the first episode boundary (horizon 30) at least
-    # eval_every steps after the previous one, and the last at the end of the budget
+    # evaluations happen at the first episode boundary (horizon 30) at or past each
+    # multiple of eval_every, the last at the end of the budget
     steps = [r["step"] for r in rows]
     assert steps[0] == 0 and len(steps) == 4
-    for previous, step in zip(steps[:-2], steps[1:-1]):
-        assert previous + 1000 <= step < previous + 1000 + 30
-    assert 3000 <= steps[-1] < 3000 + 30
+    for mark, step in zip([1000, 2000, 3000], steps[1:]):
+        assert mark <= step < mark + 30
     assert rows[0]["success_rate"] < 0.5  # the untrained policy mostly fails
     assert max(r["success_rate"] for r in rows[-2:]) >= 0.9
     # backup entropy off and a 0/1 reward that ends the episode: true Q lies in [0, 1]

@@ -8,9 +8,9 @@ Loop: optionally behaviour-clone the actor on the demos first
 ``critic_warmup_steps`` of those the actor stays frozen, so that a
 behaviour-cloned actor is not dragged away from the demos by a critic that has
 not yet learned anything.
-At episode boundaries past each ``eval_every`` mark the deterministic policy is
-evaluated on the fixed seeded evaluation episodes, a row goes to ``eval.csv``,
-the policy is saved as ``checkpoints/step_<n>.msgpack`` and the whole training
+At the first episode boundary at or past each multiple of ``eval_every`` the
+deterministic policy is evaluated on the fixed seeded evaluation episodes, a
+row goes to ``eval.csv``, the policy is saved as ``checkpoints/step_<n>.msgpack`` and the whole training
 state (agent, optimiser, buffer, RNGs, counters) as ``state.pkl``, each written
 under a temporary name and renamed.  A run started again with the same output
 folder continues from ``state.pkl`` and reaches the same numbers as a run that
@@ -228,7 +228,8 @@ class ExpertTrainer:
         row = {"step": self.step, **result, "wall_s": round(self.elapsed, 2)}
         self.eval_rows.append(row)
         self.write_eval_csv()
-        self.next_eval = self.step + self.config.eval_every
+        # the next multiple of eval_every, so that curves of different runs share their x values
+        self.next_eval = (self.step // self.config.eval_every + 1) * self.config.eval_every
         self.save_state()
         self.log(
             f"[eval] step {self.step}: success {result['success_rate']:.1%} over {self.config.eval_episodes} "
