@@ -8,13 +8,15 @@ Loop: optionally behaviour-clone the actor on the demos first
 ``critic_warmup_steps`` of those the actor stays frozen, so that a
 behaviour-cloned actor is not dragged away from the demos by a critic that has
 not yet learned anything.
-At the first episode boundary at or past each multiple of ``eval_every`` the
-deterministic policy is evaluated on the fixed seeded evaluation episodes, a
-row goes to ``eval.csv``, the policy is saved as ``checkpoints/step_<n>.msgpack`` and the whole training
-state (agent, optimiser, buffer, RNGs, counters) as ``state.pkl``, each written
-under a temporary name and renamed.  A run started again with the same output
-folder continues from ``state.pkl`` and reaches the same numbers as a run that
-was never interrupted (``tests/test_expert_training.py`` checks this).
+
+At the first episode boundary at or past each multiple of ``eval_every``, the
+deterministic policy plays the fixed seeded evaluation episodes. A row goes to
+``eval.csv``, the policy is saved as ``checkpoints/step_<n>.msgpack``, and the
+whole training state (agent, optimiser, buffer, RNGs, counters) goes to
+``state.pkl``. Each file is written under a temporary name and renamed. A run
+started again with the same output folder continues from ``state.pkl`` and
+reaches the same numbers as a run that was never interrupted
+(``tests/test_expert_training.py`` checks this).
 
 Episode ``i`` of training resets with seed ``seed * 1_000_003 + i``; evaluation
 episode ``j`` with ``eval_seed + j``, the same for every checkpoint.
