@@ -125,24 +125,25 @@ class Temperature(nn.Module):
         return jnp.exp(log_temp)
 
 
+def gaussian_log_prob(pre_tanh, means, log_stds):
+    """Per-dimension log N(pre_tanh; mean, exp(log_std))."""
+    return -0.5 * (((pre_tanh - means) / jnp.exp(log_stds)) ** 2 + 2 * log_stds + jnp.log(2 * jnp.pi))
+
+
 def sample_tanh_gaussian(key, means, log_stds):
     """Reparameterised sample of tanh(N(mean, std)) and its log-probability."""
-    stds = jnp.exp(log_stds)
-    pre_tanh = means + stds * jax.random.normal(key, means.shape)
+    pre_tanh = means + jnp.exp(log_stds) * jax.random.normal(key, means.shape)
     actions = jnp.tanh(pre_tanh)
-    gaussian_log_prob = -0.5 * (((pre_tanh - means) / stds) ** 2 + 2 * log_stds + jnp.log(2 * jnp.pi))
     # log|d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)), numerically stable
     log_det = 2.0 * (jnp.log(2.0) - pre_tanh - jax.nn.softplus(-2.0 * pre_tanh))
-    return actions, jnp.sum(gaussian_log_prob - log_det, axis=-1)
+    return actions, jnp.sum(gaussian_log_prob(pre_tanh, means, log_stds) - log_det, axis=-1)
 
 
 def tanh_gaussian_log_prob(means, log_stds, actions, bound: float = 0.999):
     """log pi(a|s) of given actions (clipped inside (-1, 1), where tanh^-1 is finite)."""
     actions = jnp.clip(actions, -bound, bound)
     pre_tanh = jnp.arctanh(actions)
-    stds = jnp.exp(log_stds)
-    gaussian_log_prob = -0.5 * (((pre_tanh - means) / stds) ** 2 + 2 * log_stds + jnp.log(2 * jnp.pi))
-    return jnp.sum(gaussian_log_prob - jnp.log1p(-actions**2), axis=-1)
+    return jnp.sum(gaussian_log_prob(pre_tanh, means, log_stds) - jnp.log1p(-actions**2), axis=-1)
 
 
 # -- pure loss pieces -----------------------------------------------------------
@@ -203,7 +204,7 @@ class SACAgent(struct.PyTreeNode):
         actor = TrainState.create(
             apply_fn=actor_def.apply,
             params=actor_def.init(actor_key, observations)["params"],
-            tx=optax.adam(config.actor_lr),  # the same as actor_optimizer()
+            tx=optax.adam(config.actor_lr),
         )
         critic_params = critic_def.init(critic_key, observations, actions)["params"]
         critic = TrainState.create(apply_fn=critic_def.apply, params=critic_params, tx=optax.adam(config.critic_lr))
@@ -321,12 +322,14 @@ class SACAgent(struct.PyTreeNode):
 
         def loss_fn(params):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
+            squared_error = bc_loss(jnp.tanh(means), batch["actions"])
             spread_nll = -jnp.mean(tanh_gaussian_log_prob(jax.lax.stop_gradient(means), log_stds, batch["actions"]))
-            return bc_loss(jnp.tanh(means), batch["actions"]) + spread_nll / means.shape[-1], spread_nll
+            return squared_error + spread_nll / means.shape[-1], (squared_error, spread_nll)
 
-        (loss, spread_nll), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
+        (loss, (squared_error, spread_nll)), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
         actor = self.actor.apply_gradients(grads=grads)
-        return self.replace(actor=actor), {"bc_loss": loss, "bc_spread_nll": spread_nll}
+        info = {"bc_loss": loss, "bc_squared_error": squared_error, "bc_spread_nll": spread_nll}
+        return self.replace(actor=actor), info
 
     def with_actor_optimizer(self, tx: optax.GradientTransformation) -> "SACAgent":
         """The actor with optimiser ``tx`` and a fresh state for it.
@@ -338,10 +341,6 @@ class SACAgent(struct.PyTreeNode):
         went from 76 % to 0 %).
         """
         return self.replace(actor=self.actor.replace(tx=tx, opt_state=tx.init(self.actor.params)))
-
-    def actor_optimizer(self) -> optax.GradientTransformation:
-        """The RL actor optimiser of this config."""
-        return optax.adam(self.config.actor_lr)
 
     @partial(jax.jit, static_argnames="update_actor")
     def update(self, batch, update_actor: bool = True):

@@ -66,7 +66,7 @@ class ReplayBuffer:
         Only the filled rows: a 1e6-row buffer a few thousand steps into
         training would otherwise write about 190 MB of zeros per checkpoint.
         """
-        return {"data": {k: v[: self.size].copy() for k, v in self.data.items()}, "size": self.size, "cursor": self.cursor}
+        return {"data": {k: v[: self.size] for k, v in self.data.items()}, "size": self.size, "cursor": self.cursor}
 
     def load_state(self, state: dict) -> None:
         size = int(state["size"])
@@ -74,7 +74,7 @@ class ReplayBuffer:
             raise ValueError(f"replay state holds {size} rows, more than this buffer's capacity {self.capacity}")
         for name in FIELDS:
             self.data[name][:size] = state["data"][name][:size]
-        self.size = int(state["size"])
+        self.size = size
         self.cursor = int(state["cursor"])
 
 

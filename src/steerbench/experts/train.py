@@ -124,13 +124,14 @@ def bc_warmstart(
     """``steps`` behaviour-cloning steps of the actor with Adam at ``lr``; RL then starts with a fresh optimiser."""
     if steps == 0:
         return agent
+    rl_optimizer = agent.actor.tx
     agent = agent.with_actor_optimizer(optax.adam(lr))
     for i in range(steps):
         agent, info = agent.bc_update(demos.sample(rng, batch_size))
         if (i + 1) % max(1, steps // 5) == 0:
-            log(f"[bc] step {i + 1}/{steps}: bc_loss {float(info['bc_loss']):.3f}, "
+            log(f"[bc] step {i + 1}/{steps}: squared error {float(info['bc_squared_error']):.4f}, "
                 f"spread nll {float(info['bc_spread_nll']):.3f}")
-    return agent.with_actor_optimizer(agent.actor_optimizer())
+    return agent.with_actor_optimizer(rl_optimizer)
 
 
 # -- the trainer ---------------------------------------------------------------------
