@@ -11,7 +11,8 @@ scale: smoke             # smoke (default: every rule, tiny budgets) | lite | pa
 tasks: [lift, can, square]   # which robosuite tasks the DAG builds (names: lift, can, square)
 
 env:
-  action_mode: osc_pose  # osc_pose: 7-D delta pose + gripper (sim experiments); position: 4-D xyz delta + gripper
+  action_mode: osc_pose  # osc_pose: 7-D delta pose + gripper (sim experiments); position: 4-D xyz delta + gripper;
+                         # or one per task: {lift: position, can: position, square: osc_pose}
   randomize_init: true   # true: object placement and arm pose re-sampled from the episode seed; false: one fixed initial state
   fixed_init_seed: 0     # the seed that defines the fixed initial state when randomize_init is false
   control_freq: 20       # Hz of the OSC controller (the paper: 20)
@@ -43,6 +44,12 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   eval_every: 5000       # env steps between evaluations (each saves a checkpoint)
   eval_episodes: 50      # seeded evaluation episodes of the deterministic policy per checkpoint
   eval_seed: 100000      # evaluation episode j resets with eval_seed + j (the same for every checkpoint)
+  rise_eval_every: null  # env steps between evaluations while the curve rises (some evaluation reached
+                         # rise_from, none yet above 70 %), so that a checkpoint near 60 % exists for pi_h;
+                         # null: eval_every throughout
+  rise_from: 0.2         # success that marks the start of the rise
+  test_episodes: 100     # held-out episodes on which the selected pi* and pi_h are measured again (what counts)
+  test_seed: 200000      # test episode j resets with test_seed + j (disjoint from the evaluation seeds)
   replay_capacity: 1000000  # online replay buffer size (Table 4: 1e6)
   bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD);
                          # squared error on the deterministic action, then a fresh Adam state for RL
@@ -66,6 +73,11 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
     init_temperature: 1.0
     target_entropy: null # null: -|A| / 2
     backup_entropy: false  # entropy bonus in the TD target; off for sparse 0/1 rewards (true Q in [0, 1])
+    target_clip: [0.0, 1.0]  # TD targets clipped to this range: the returns the sparse 0/1 terminal reward
+                             # allows (with backup_entropy off); keeps the critic from drifting out of it; null: off
+    bc_weight: 0.0       # weight of a behaviour-cloning term (squared error to the demo actions, on the demo half
+                         # of the actor's minibatch) added to the actor loss; 0: RLPD as published
+    bc_decay_steps: 0    # actor updates over which that weight decays linearly to 0 (0: it stays constant)
 
 scales:
   smoke:
@@ -81,13 +93,16 @@ scales:
       replay_capacity: 10000
       sac: {hidden_dims: [64, 64], batch_size: 32, utd_ratio: 1, num_qs: 2}
   lite:
+    env:
+      action_mode: {lift: position, can: position, square: osc_pose}
     demos:
       n_episodes: 25
     experts:
-      total_steps: {lift: 100000, can: 100000, square: 150000}
+      total_steps: {lift: 40000, can: 100000, square: 150000}
       eval_every: 5000
+      rise_eval_every: 2500
       eval_episodes: 50
-      sac: {utd_ratio: 2, init_temperature: 0.01}
+      sac: {utd_ratio: 2, init_temperature: 0.01, num_qs: 2, num_min_qs: 2}
   paper:
     demos:
       n_episodes: 25

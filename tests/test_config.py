@@ -36,6 +36,8 @@ def test_shipped_config_is_valid(config):
     [
         (lambda c: c.update(scale="huge"), "huge"),
         (lambda c: c["env"].update(action_mode="joint"), "joint"),
+        (lambda c: c["env"].update(action_mode={"lift": "position", "stack": "position"}), "stack"),
+        (lambda c: c["experts"]["sac"].update(target_clip=[0.0]), "target_clip"),
         (lambda c: c["env"].update(horizon={"lift": "long"}), "long"),
         (lambda c: c["demos"].update(n_episodes=0), "n_episodes"),
         (lambda c: c["demos"].update(n_episodes=2.5), "2.5"),
@@ -101,3 +103,13 @@ def test_expert_settings_become_typed_configs(config):
     assert paper["sac"]["utd_ratio"] == 5 and paper["sac"]["num_qs"] == 10 and paper["sac"]["batch_size"] == 256
     with pytest.raises(ConfigError, match=r"experts.sac.num_min_qs"):
         expert_job_from_settings({"env": {"task": "lift"}, "experts": {"sac": {"num_qs": 2, "num_min_qs": 3}}})
+
+
+def test_action_mode_may_be_given_per_task(config):
+    config["env"]["action_mode"] = {"lift": "position", "can": "position", "square": "osc_pose"}
+    validate(copy.deepcopy(config), SCHEMA)
+    resolved = resolve_scale(config, "smoke")
+    assert env_block_for_task(resolved, "lift")["action_mode"] == "position"
+    assert env_block_for_task(resolved, "square")["action_mode"] == "osc_pose"
+    config["env"]["action_mode"] = "osc_pose"
+    assert env_block_for_task(resolve_scale(config, "smoke"), "lift")["action_mode"] == "osc_pose"

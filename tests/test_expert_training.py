@@ -9,7 +9,15 @@ import pytest
 
 from steerbench.agents.sac import SACConfig
 from steerbench.envs.point_mass import PointMassEnv, point_mass_demos
-from steerbench.experts.train import ExpertConfig, ExpertTrainer, select_checkpoints, write_selection
+from steerbench.experts.train import (
+    ExpertConfig,
+    ExpertTrainer,
+    discounted_returns,
+    measure_selection,
+    select_checkpoints,
+    settings_compatible,
+    write_selection,
+)
 
 # RLPD's ensemble of 10 matters even here: with 4 members the policy oscillated between 40 % and 100 %.
 TINY_SAC = SACConfig(hidden_dims=(64, 64), batch_size=128, utd_ratio=2, num_qs=10, init_temperature=0.01)
@@ -28,7 +36,7 @@ def quiet(*_):
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     out = tmp_path_factory.mktemp("point_mass")
-    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(), out, log=quiet).run()
+    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=4000), out, log=quiet).run()
     return out, rows
 
 
@@ -37,8 +45,8 @@ def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained):
     # evaluations happen at the first episode boundary (horizon 30) at or past each
     # multiple of eval_every, the last at the end of the budget
     steps = [r["step"] for r in rows]
-    assert steps[0] == 0 and len(steps) == 4
-    for mark, step in zip([1000, 2000, 3000], steps[1:]):
+    assert steps[0] == 0 and len(steps) == 5
+    for mark, step in zip([1000, 2000, 3000, 4000], steps[1:]):
         assert mark <= step < mark + 30
     assert rows[0]["success_rate"] < 0.5  # the untrained policy mostly fails
     assert max(r["success_rate"] for r in rows[-2:]) >= 0.9
@@ -51,7 +59,10 @@ def test_eval_csv_and_checkpoints_are_written(trained):
     out, rows = trained
     with open(out / "eval.csv") as handle:
         table = list(csv.DictReader(handle))
-    assert list(table[0]) == ["step", "success_rate", "return", "episode_length", "q_mean", "wall_s"]
+    assert list(table[0]) == ["step", "success_rate", "return", "episode_length", "q_mean", "q_bias",
+                              "q_abs_error", "wall_s"]
+    for row in table:
+        assert float(row["q_abs_error"]) >= abs(float(row["q_bias"]))
     assert [int(r["step"]) for r in table] == [r["step"] for r in rows]
     assert sorted(p.name for p in (out / "checkpoints").iterdir()) == sorted(
         f"step_{r['step']}.msgpack" for r in rows
@@ -91,14 +102,73 @@ def test_checkpoint_round_trip_is_bit_exact(tmp_path):
     assert restored.rng.bit_generator.state == trainer.rng.bit_generator.state
 
 
-def test_selection_picks_best_and_the_first_in_band(tmp_path):
-    rows = [{"step": s, "success_rate": r} for s, r in [(0, 0.0), (10, 0.4), (20, 0.6), (30, 0.9), (40, 0.9)]]
+def test_selection_picks_the_best_and_the_in_band_checkpoint_closest_to_60_percent(tmp_path):
+    rates = [(0, 0.0), (10, 0.5), (15, 0.66), (20, 0.58), (30, 0.9), (40, 0.9)]
+    rows = [{"step": s, "success_rate": r} for s, r in rates]
     chosen = select_checkpoints(rows)
-    assert chosen["pi_star"]["step"] == 40 and chosen["pi_h"]["step"] == 20 and chosen["pi_h"]["in_band"]
+    assert chosen["pi_star"]["step"] == 40 and chosen["pi_star"]["eval_success_rate"] == 0.9
+    assert chosen["pi_h"]["step"] == 20 and chosen["pi_h"]["in_band"]  # 0.58 is nearer 0.6 than 0.66 or 0.5
     outside = select_checkpoints([{"step": 0, "success_rate": 0.0}, {"step": 5, "success_rate": 0.8}])
     assert outside["pi_h"]["step"] == 5 and not outside["pi_h"]["in_band"] and "closest" in outside["pi_h"]["note"]
-    write_selection(tmp_path, rows, {"task": "lift"})
+    write_selection(tmp_path, {**chosen, "task": "lift"})
     assert json.loads((tmp_path / "selected.json").read_text())["pi_star"]["checkpoint"] == "checkpoints/step_40.msgpack"
+
+
+def test_selected_checkpoints_are_measured_again_on_disjoint_test_seeds(trained):
+    out, rows = trained
+    config = tiny_config(test_episodes=30)
+    seen = []
+
+    class RecordingEnv(PointMassEnv):
+        def reset(self, *, seed=None, options=None):
+            seen.append(seed)
+            return super().reset(seed=seed, options=options)
+
+    from steerbench.experts.bundle import load_agent
+
+    template = ExpertTrainer(PointMassEnv(), point_mass_demos(1), config, out / "unused", log=quiet).agent
+    measured = measure_selection(select_checkpoints(rows), lambda rel: load_agent(out / rel, template),
+                                 RecordingEnv(), config, log=quiet)
+    assert seen == list(range(config.test_seed, config.test_seed + 30)) * 2  # pi*, then pi_h
+    assert not set(seen) & set(range(config.eval_seed, config.eval_seed + config.eval_episodes))
+    star = measured["pi_star"]
+    assert star["test_episodes"] == 30 and star["test_seeds"] == [config.test_seed, config.test_seed + 29]
+    assert star["test_success_rate"] >= 0.8  # the trained point-mass policy generalises to new starts
+    assert measured["pi_h"]["test_success_rate"] <= 1.0 and "test_q_bias" in measured["pi_h"]
+
+
+def test_discounted_returns_of_a_sparse_terminal_reward():
+    np.testing.assert_allclose(discounted_returns(np.array([0.0, 0.0, 1.0]), 0.9), [0.81, 0.9, 1.0])
+    np.testing.assert_allclose(discounted_returns(np.zeros(4), 0.99), np.zeros(4))
+
+
+def test_test_seeds_overlapping_the_evaluation_seeds_are_refused():
+    with pytest.raises(ValueError, match="experts.test_seed: test episodes 100010.. overlap"):
+        tiny_config(eval_seed=100_000, eval_episodes=20, test_seed=100_010)
+
+
+def test_evaluations_come_closer_together_while_the_curve_rises(tmp_path):
+    trainer = ExpertTrainer(PointMassEnv(), point_mass_demos(1), tiny_config(eval_every=1000, rise_eval_every=250),
+                            tmp_path, log=quiet)
+    assert trainer._eval_spacing() == 1000  # nothing evaluated yet
+    trainer.eval_rows = [{"success_rate": 0.0}, {"success_rate": 0.1}]
+    assert trainer._eval_spacing() == 1000  # not yet rising (below rise_from, 0.2)
+    trainer.eval_rows.append({"success_rate": 0.3})
+    assert trainer._eval_spacing() == 250  # rising
+    trainer.eval_rows.append({"success_rate": 0.75})
+    assert trainer._eval_spacing() == 1000  # past the pi_h band
+    with pytest.raises(ValueError, match="experts.rise_eval_every"):
+        tiny_config(eval_every=1000, rise_eval_every=2000)
+
+
+def test_a_saved_run_without_a_newer_field_resumes_only_if_that_field_is_at_its_default():
+    defaults = {"a": 1, "new": None, "sac": {"lr": 3e-4, "clip": (0.0, 1.0)}}
+    saved = {"a": 1, "sac": {"lr": 3e-4}}
+    assert settings_compatible(saved, defaults, defaults)
+    assert not settings_compatible(saved, {**defaults, "new": 5}, defaults)
+    assert not settings_compatible(saved, {**defaults, "sac": {"lr": 3e-4, "clip": None}}, defaults)
+    assert not settings_compatible({**saved, "gone": 1}, defaults, defaults)  # a field the code no longer has
+    assert not settings_compatible(None, defaults, defaults)
 
 
 def test_demos_of_another_action_mode_are_refused(tmp_path):
@@ -131,7 +201,8 @@ def test_bundle_serves_pi_star_q_star_v_star_and_pi_h(tmp_path):
     demos = Transitions(obs[None], np.zeros((1, 7), np.float32), np.zeros(1, np.float32), step[0][None],
                         np.zeros(1, np.float32), np.zeros(1, np.int64))
     rows = ExpertTrainer(env, demos, config, tmp_path, log=quiet).run()
-    write_selection(tmp_path, rows, {"run": {"env": to_jsonable(env.config), "experts": to_jsonable(config)}})
+    write_selection(tmp_path, {**select_checkpoints(rows),
+                               "run": {"env": to_jsonable(env.config), "experts": to_jsonable(config)}})
 
     bundle = ExpertBundle.load(tmp_path)
     states = np.stack([obs, step[0], obs])

@@ -29,6 +29,21 @@ def test_td_target_takes_the_min_over_the_subset_and_masks_termination():
     np.testing.assert_allclose(targets, [0.45, 1.0], rtol=1e-6)
 
 
+def test_td_targets_are_clipped_to_the_configured_range():
+    kwargs = dict(rewards=jnp.array([1.0, 0.0, 0.0]), masks=jnp.array([1.0, 1.0, 1.0]),
+                  next_qs=jnp.array([[0.9, 1.5, -0.4]]), next_log_probs=jnp.zeros(3), temperature=0.1,
+                  discount=0.9, backup_entropy=False)
+    np.testing.assert_allclose(td_target(**kwargs, clip=(0.0, 1.0)), [1.0, 1.0, 0.0], rtol=1e-6)
+    np.testing.assert_allclose(td_target(**kwargs), [1.81, 1.35, -0.36], rtol=1e-6)  # no clip: as computed
+
+
+def test_target_clip_must_be_a_low_high_pair():
+    assert SACConfig().target_clip == (0.0, 1.0)
+    assert SACConfig(target_clip=None).target_clip is None
+    with pytest.raises(ValueError, match="sac.target_clip: expected \\[low, high\\]"):
+        SACConfig(target_clip=(1.0, 0.0))
+
+
 def test_backup_entropy_adds_the_entropy_bonus_only_when_asked():
     kwargs = dict(rewards=jnp.zeros(1), masks=jnp.ones(1), next_qs=jnp.array([[0.5]]),
                   next_log_probs=jnp.array([-2.0]), temperature=0.1, discount=1.0)
@@ -146,3 +161,22 @@ def test_one_fused_update_runs_all_critic_steps_and_is_deterministic():
 def test_config_refuses_an_impossible_subset():
     with pytest.raises(ValueError, match="num_min_qs"):
         SACConfig(num_qs=2, num_min_qs=3)
+
+
+@pytest.mark.parametrize("clip, inside", [((0.0, 1.0), True), (None, False)])
+def test_a_clipped_critic_stays_in_the_return_range_where_bootstrapping_alone_would_leave_it(clip, inside):
+    # reward 1 on a step that does not end the episode: the unclipped target
+    # 1 + 0.99 Q' keeps climbing toward 100, the clipped one stops at 1
+    config = SACConfig(hidden_dims=(32,), batch_size=16, utd_ratio=4, num_qs=2, tau=0.1, critic_lr=3e-3,
+                       target_clip=clip)
+    agent = SACAgent.create(0, 3, 2, config)
+    rng = np.random.default_rng(0)
+    rows = 16 * 4
+    batch = {"observations": rng.normal(size=(rows, 3)).astype(np.float32),
+             "actions": rng.uniform(-1, 1, (rows, 2)).astype(np.float32),
+             "rewards": np.ones(rows, np.float32), "masks": np.ones(rows, np.float32),
+             "next_observations": rng.normal(size=(rows, 3)).astype(np.float32)}
+    for _ in range(150):
+        agent, info = agent.update(batch, update_actor=False)
+    q = np.asarray(agent.q_values(batch["observations"], batch["actions"]))
+    assert (q.max() <= 1.05) == inside, q.max()

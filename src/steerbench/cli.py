@@ -73,11 +73,16 @@ def cmd_demos(args: argparse.Namespace) -> int:
 
 
 def cmd_train_expert(args: argparse.Namespace) -> int:
-    """RLPD expert from the task's demos; resumes from ``--out-dir``/state.pkl when present."""
+    """RLPD expert from the task's demos; resumes from ``--out-dir``/state.pkl when present.
+
+    When it has finished, pi* and pi_h are chosen on the evaluation seeds and
+    measured again on the held-out test seeds; ``selected.json`` has both.
+    """
     from .config import expert_job_from_settings, to_jsonable
     from .data.demos import load_demos
     from .envs.tasks import ManipulationEnv
-    from .experts.train import ExpertTrainer, write_selection
+    from .experts.bundle import checkpoint_loader
+    from .experts.train import ExpertTrainer, measure_selection, select_checkpoints, write_selection
     from .provenance import provenance
 
     job = expert_job_from_settings(_settings(args, "experts"))
@@ -87,12 +92,31 @@ def cmd_train_expert(args: argparse.Namespace) -> int:
     print(f"[expert {args.task}] {demos.num_episodes} demos ({len(demos)} transitions) from {args.demos}", flush=True)
     trainer = ExpertTrainer(env, demos, job.experts, args.out_dir, log=lambda line: print(line, flush=True))
     rows = trainer.run()
-    record = {"task": args.task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts), **provenance()}
-    selection = write_selection(args.out_dir, rows, {"run": record})
-    print(f"[expert {args.task}] pi*: step {selection['pi_star']['step']} "
-          f"({selection['pi_star']['success_rate']:.0%}); pi_h: step {selection['pi_h']['step']} "
-          f"({selection['pi_h']['success_rate']:.0%}; {selection['pi_h']['note']})")
+    record = {"task": args.task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts),
+              "demos": demo_provenance(args.demos), **provenance()}
+    selection = measure_selection(
+        select_checkpoints(rows), checkpoint_loader(args.out_dir, job.env, job.experts), env, job.experts,
+        log=lambda line: print(line, flush=True),
+    )
+    write_selection(args.out_dir, {**selection, "run": record})
+    _print_selection(args.task, selection)
     return 0
+
+
+def demo_provenance(path: str) -> dict:
+    """Where the demos came from: the file, its episode count and the record the demos rule wrote."""
+    import h5py
+
+    with h5py.File(path, "r") as handle:
+        env_args = json.loads(handle["data"].attrs["env_args"])
+        return {"file": str(path), "episodes": len(handle["data"].keys()), "steerbench": env_args.get("steerbench")}
+
+
+def _print_selection(task: str, selection: dict) -> None:
+    for role in ("pi_star", "pi_h"):
+        entry = selection[role]
+        print(f"[expert {task}] {role}: step {entry['step']}, {entry['test_success_rate']:.0%} on "
+              f"{entry['test_episodes']} test seeds ({entry['eval_success_rate']:.0%} on the evaluation seeds)")
 
 
 def cmd_plot_experts(args: argparse.Namespace) -> int:
@@ -172,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_settings_arguments(expert)
     expert.add_argument("--demos", required=True, help="the task's demonstrations (robomimic HDF5)")
     expert.add_argument("--out-dir", required=True, help="folder for eval.csv, selected.json, checkpoints/")
+    expert.add_argument("--threads", type=int, help="pin the job to this many free cores (Snakemake's threads)")
     expert.set_defaults(func=cmd_train_expert)
 
     curves = commands.add_parser("plot-experts", help="learning curves of the experts (PDF and PNG)")
@@ -203,6 +228,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        if getattr(args, "threads", None) is not None:
+            from .threads import pin_threads
+
+            print(f"[threads] pinned to cores {pin_threads(args.threads)}", flush=True)
         return args.func(args)
     except ConfigError as error:
         print(f"steerbench {args.command}: configuration error: {error}", file=sys.stderr)

@@ -145,10 +145,16 @@ def resolve_scale(config: dict, scale: str | None = None) -> dict:
     return resolved
 
 
+def per_task(value: Any, task: str) -> Any:
+    """``value`` itself, or its entry for ``task`` when it is given per task (a mapping)."""
+    return value.get(task) if isinstance(value, dict) else value
+
+
 def env_block_for_task(resolved: dict, task: str) -> dict:
-    """The ``env:`` block with the per-task horizon picked out."""
+    """The ``env:`` block with the per-task horizon and action mode picked out (mirrored in common.smk)."""
     env = dict(resolved["env"])
     horizons = env.pop("horizon", {}) or {}
+    env["action_mode"] = per_task(env.get("action_mode", "osc_pose"), task)
     return {**env, "task": task, "horizon": horizons.get(task)}
 
 

@@ -27,8 +27,11 @@ def demo_files():
 
 
 def env_settings(task):
+    # Mirrors steerbench.config.env_block_for_task: horizon and action mode may be per task.
     env = dict(CFG["env"])
     horizons = env.pop("horizon")
+    mode = env["action_mode"]
+    env["action_mode"] = mode.get(task) if isinstance(mode, dict) else mode
     return {**env, "task": task, "horizon": horizons.get(task)}
 
 

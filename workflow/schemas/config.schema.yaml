@@ -12,6 +12,9 @@ $defs:
   task_name:
     type: string
     enum: [lift, can, square]
+  action_mode:
+    type: string
+    enum: [osc_pose, position]
   per_task_horizon:
     type: object
     additionalProperties: false
@@ -23,7 +26,16 @@ $defs:
     type: object
     additionalProperties: false
     properties:
-      action_mode: {type: string, enum: [osc_pose, position]}
+      action_mode:
+        description: one action mode for every task, or one per task
+        oneOf:
+          - {$ref: "#/$defs/action_mode"}
+          - type: object
+            additionalProperties: false
+            properties:
+              lift: {$ref: "#/$defs/action_mode"}
+              can: {$ref: "#/$defs/action_mode"}
+              square: {$ref: "#/$defs/action_mode"}
       randomize_init: {type: boolean}
       fixed_init_seed: {type: integer, minimum: 0}
       control_freq: {type: integer, minimum: 1}
@@ -78,6 +90,13 @@ $defs:
       init_temperature: {type: number, exclusiveMinimum: 0}
       target_entropy: {type: [number, "null"]}
       backup_entropy: {type: boolean}
+      bc_weight: {type: number, minimum: 0}
+      bc_decay_steps: {type: integer, minimum: 0}
+      target_clip:
+        description: "[low, high] range of the TD targets, or null for none"
+        oneOf:
+          - {type: "null"}
+          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
   experts:
     type: object
     additionalProperties: false
@@ -88,6 +107,10 @@ $defs:
       eval_every: {type: integer, minimum: 1}
       eval_episodes: {type: integer, minimum: 1}
       eval_seed: {type: integer, minimum: 0}
+      rise_eval_every: {type: [integer, "null"], minimum: 1}
+      rise_from: {type: number, minimum: 0, maximum: 1}
+      test_episodes: {type: integer, minimum: 1}
+      test_seed: {type: integer, minimum: 0}
       replay_capacity: {type: integer, minimum: 1}
       bc_warmstart_steps: {type: integer, minimum: 0}
       bc_lr: {type: number, exclusiveMinimum: 0}
@@ -125,7 +148,7 @@ properties:
     allOf:
       - {$ref: "#/$defs/experts"}
       - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
-                   replay_capacity, bc_warmstart_steps, bc_lr, critic_warmup_steps, log_every, seed, sac]
+                   rise_eval_every, rise_from, test_episodes, test_seed, replay_capacity, bc_warmstart_steps, bc_lr, critic_warmup_steps, log_every, seed, sac]
   scales:
     type: object
     additionalProperties: false

@@ -49,8 +49,25 @@ class SACConfig:
     init_temperature: float = 1.0
     target_entropy: float | None = None  # None: -action_dim / 2
     backup_entropy: bool = False
+    # TD targets are clipped to this range.  For the sparse 0/1 reward that
+    # ends the episode (and no entropy backup) every true Q lies in [0, 1]; a
+    # critic bootstrapping from itself can otherwise drift below or above it
+    # (docs/expert_training_log.md: -0.7 and +1.9).  None: no clipping.
+    target_clip: tuple[float, ...] | None = (0.0, 1.0)
+    # A behaviour-cloning term on the demo half of the actor's minibatch:
+    # actor loss + w_n * squared error of tanh(mean) to the demo actions, with
+    # w_n = bc_weight * max(0, 1 - n / bc_decay_steps) at actor update n
+    # (bc_decay_steps 0: constant).  0 is RLPD (no such term).
+    bc_weight: float = 0.0
+    bc_decay_steps: int = 0
 
     def __post_init__(self) -> None:
+        if self.target_clip is not None and (
+            len(self.target_clip) != 2 or not self.target_clip[0] < self.target_clip[1]
+        ):
+            raise ValueError(f"sac.target_clip: expected [low, high] with low < high, or null; got {list(self.target_clip)}")
+        if self.bc_weight < 0 or self.bc_decay_steps < 0:
+            raise ValueError("sac.bc_weight and sac.bc_decay_steps must be non-negative")
         if not 1 <= self.num_min_qs <= self.num_qs:
             raise ValueError(f"sac.num_min_qs: expected 1..num_qs ({self.num_qs}), got {self.num_min_qs}")
         if self.utd_ratio < 1 or self.batch_size < 2:
@@ -149,15 +166,18 @@ def tanh_gaussian_log_prob(means, log_stds, actions, bound: float = 0.999):
 # -- pure loss pieces -----------------------------------------------------------
 
 
-def td_target(rewards, masks, next_qs, next_log_probs, temperature, discount, backup_entropy):
-    """r + gamma * mask * (min over the chosen members of Q'(s', a') - [alpha log pi(a'|s')]).
+def td_target(rewards, masks, next_qs, next_log_probs, temperature, discount, backup_entropy, clip=None):
+    """r + gamma * mask * (min over the chosen members of Q'(s', a') - [alpha log pi(a'|s')]), clipped to ``clip``.
 
     ``next_qs`` is (members, batch), already restricted to the random subset.
     """
     next_q = jnp.min(next_qs, axis=0)
     if backup_entropy:
         next_q = next_q - temperature * next_log_probs
-    return rewards + discount * masks * next_q
+    targets = rewards + discount * masks * next_q
+    if clip is not None:
+        targets = jnp.clip(targets, clip[0], clip[1])
+    return targets
 
 
 def critic_loss(predicted_qs, targets):
@@ -173,6 +193,13 @@ def actor_loss(log_probs, qs, temperature):
 def bc_loss(policy_actions, demo_actions):
     """Mean squared error between the policy's deterministic actions and the demos' (clipped to [-1, 1])."""
     return jnp.mean((policy_actions - jnp.clip(demo_actions, -1.0, 1.0)) ** 2)
+
+
+def bc_weight_at(step, weight: float, decay_steps: int):
+    """The behaviour-cloning weight after ``step`` actor updates: linear decay to 0 over ``decay_steps``."""
+    if decay_steps == 0:
+        return jnp.asarray(weight, jnp.float32)
+    return weight * jnp.clip(1.0 - step / decay_steps, 0.0, 1.0)
 
 
 def temperature_loss(temperature, entropy, target_entropy):
@@ -270,7 +297,7 @@ class SACAgent(struct.PyTreeNode):
         next_qs = target_def.apply({"params": subset_params}, batch["next_observations"], next_actions)
         targets = td_target(
             batch["rewards"], batch["masks"], next_qs, next_log_probs, temperature,
-            config.discount, config.backup_entropy,
+            config.discount, config.backup_entropy, config.target_clip,
         )
 
         def loss_fn(params):
@@ -284,14 +311,21 @@ class SACAgent(struct.PyTreeNode):
         return self.replace(critic=critic, target_critic_params=target_params, rng=rng), info
 
     def _actor_step(self, batch):
+        """One actor and temperature step on a symmetric minibatch (online rows first, then demo rows)."""
+        config = self.config
         rng, key = jax.random.split(self.rng)
         temperature = self.temperature.apply_fn({"params": self.temperature.params})
+        bc_weight = bc_weight_at(self.actor.step, config.bc_weight, config.bc_decay_steps)
+        demo_rows = slice(config.batch_size // 2, None)
 
         def loss_fn(params):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
             actions, log_probs = sample_tanh_gaussian(key, means, log_stds)
             qs = self.critic.apply_fn({"params": self.critic.params}, batch["observations"], actions)
-            return actor_loss(log_probs, qs, temperature), -log_probs.mean()
+            loss = actor_loss(log_probs, qs, temperature)
+            if config.bc_weight > 0:
+                loss = loss + bc_weight * bc_loss(jnp.tanh(means[demo_rows]), batch["actions"][demo_rows])
+            return loss, -log_probs.mean()
 
         (loss, entropy), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
         actor = self.actor.apply_gradients(grads=grads)
@@ -302,7 +336,8 @@ class SACAgent(struct.PyTreeNode):
 
         temp_loss, temp_grads = jax.value_and_grad(temp_loss_fn)(self.temperature.params)
         temp_state = self.temperature.apply_gradients(grads=temp_grads)
-        info = {"actor_loss": loss, "entropy": entropy, "temperature": temperature, "temperature_loss": temp_loss}
+        info = {"actor_loss": loss, "entropy": entropy, "temperature": temperature, "temperature_loss": temp_loss,
+                "bc_weight": bc_weight}
         return self.replace(actor=actor, temperature=temp_state, rng=rng), info
 
     @jax.jit

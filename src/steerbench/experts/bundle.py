@@ -22,12 +22,11 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
-from flax import serialization
 
 from ..agents.sac import SACAgent
 from ..config import dataclass_from_mapping
 from ..envs.tasks import ACTION_DIMS, EnvConfig, obs_key_dims
-from .train import ExpertConfig
+from .train import ExpertConfig, agent_from_checkpoint
 
 V_SAMPLES = 16  # actions per state in the Monte-Carlo estimate of V*
 V_KEY = 0  # fixed PRNG key for those samples
@@ -36,7 +35,14 @@ V_KEY = 0  # fixed PRNG key for those samples
 def load_agent(path: Path, template: SACAgent) -> SACAgent:
     if not path.is_file():
         raise FileNotFoundError(f"{path}: checkpoint named in selected.json is missing")
-    return serialization.from_bytes(template, path.read_bytes())
+    return agent_from_checkpoint(template, path.read_bytes(), str(path))
+
+
+def checkpoint_loader(expert_dir: str | Path, env: EnvConfig, experts: ExpertConfig):
+    """A function from a checkpoint path (relative to ``expert_dir``) to the agent saved there."""
+    obs_dim = sum(obs_key_dims(env.task).values())
+    template = SACAgent.create(0, obs_dim, ACTION_DIMS[env.action_mode], experts.sac)
+    return lambda relative: load_agent(Path(expert_dir) / relative, template)
 
 
 @dataclass(frozen=True)
@@ -60,10 +66,8 @@ class ExpertBundle:
             experts = dataclass_from_mapping(ExpertConfig, run["experts"], f"{selected_path}: run.experts")
         except KeyError as missing:
             raise ValueError(f"{selected_path}: missing key {missing}") from None
-        obs_dim = sum(obs_key_dims(env.task).values())
-        template = SACAgent.create(0, obs_dim, ACTION_DIMS[env.action_mode], experts.sac)
-        star = load_agent(expert_dir / selection["pi_star"]["checkpoint"], template)
-        human = load_agent(expert_dir / selection["pi_h"]["checkpoint"], template)
+        load = checkpoint_loader(expert_dir, env, experts)
+        star, human = load(selection["pi_star"]["checkpoint"]), load(selection["pi_h"]["checkpoint"])
         return cls(task=env.task, star=star, human=human, selection=selection, v_samples=v_samples)
 
     def pi_star(self, observations) -> np.ndarray:

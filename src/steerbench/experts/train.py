@@ -18,8 +18,14 @@ started again with the same output folder continues from ``state.pkl`` and
 reaches the same numbers as a run that was never interrupted
 (``tests/test_expert_training.py`` checks this).
 
-Episode ``i`` of training resets with seed ``seed * 1_000_003 + i``; evaluation
-episode ``j`` with ``eval_seed + j``, the same for every checkpoint.
+Episode ``i`` of training resets with seed ``TRAIN_SEED_BASE + seed * 1_000_003 + i``;
+evaluation episode ``j`` with ``eval_seed + j``, the same for every checkpoint;
+the selected checkpoints are then measured again on held-out test episodes
+``test_seed + j`` (:func:`measure_selection`), and those are the numbers that count.
+
+While the curve rises (some evaluation reached ``rise_from``, none yet passed 70 %),
+evaluations come every ``rise_eval_every`` steps instead of ``eval_every``, so
+that a checkpoint near 60 % exists for pi_h even when the curve is steep.
 """
 
 from __future__ import annotations
@@ -44,7 +50,13 @@ from ..agents.sac import SACAgent, SACConfig
 from ..data.demos import Transitions
 from ..data.replay import ReplayBuffer, sample_symmetric
 
-EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "wall_s")
+EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
+
+# Training episode i resets with TRAIN_SEED_BASE + seed * 1_000_003 + i: far from
+# the demos' seeds (demos.seed + i), the evaluation seeds (eval_seed + j) and the
+# test seeds (test_seed + j), so the policy never trains on an episode it is
+# scored on, nor replays the demos' own initial states.
+TRAIN_SEED_BASE = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -57,6 +69,10 @@ class ExpertConfig:
     eval_every: int = 5_000
     eval_episodes: int = 50
     eval_seed: int = 100_000  # evaluation episode j resets with eval_seed + j
+    rise_eval_every: int | None = None  # shorter spacing while the curve rises (see rise_from)
+    rise_from: float = 0.2  # "rising": some evaluation reached this success, none yet passed 70 %
+    test_episodes: int = 100  # held-out episodes on which the selected pi* and pi_h are measured again
+    test_seed: int = 200_000  # test episode j resets with test_seed + j (disjoint from the evaluation seeds)
     replay_capacity: int = 1_000_000
     bc_warmstart_steps: int = 0  # behaviour-cloning steps of the actor on the demos before RL (0: off)
     bc_lr: float = 3e-4  # Adam learning rate of the warm start (its own: sac.actor_lr may be lower for fine-tuning)
@@ -66,12 +82,20 @@ class ExpertConfig:
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
-        for name in ("total_steps", "eval_every", "eval_episodes", "replay_capacity", "log_every"):
+        for name in ("total_steps", "eval_every", "eval_episodes", "test_episodes", "replay_capacity", "log_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"experts.{name}: expected a positive integer, got {getattr(self, name)}")
         for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps"):
             if getattr(self, name) < 0:
                 raise ValueError(f"experts.{name}: expected a non-negative integer, got {getattr(self, name)}")
+        if self.rise_eval_every is not None and not 1 <= self.rise_eval_every <= self.eval_every:
+            raise ValueError(f"experts.rise_eval_every: expected 1..eval_every ({self.eval_every}) or null, "
+                             f"got {self.rise_eval_every}")
+        overlap = abs(self.test_seed - self.eval_seed) < (self.eval_episodes if self.test_seed > self.eval_seed
+                                                           else self.test_episodes)
+        if overlap:
+            raise ValueError(f"experts.test_seed: test episodes {self.test_seed}.. overlap the evaluation episodes "
+                             f"{self.eval_seed}..{self.eval_seed + self.eval_episodes - 1}")
 
 
 # -- small pieces ------------------------------------------------------------------
@@ -86,6 +110,33 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     tmp.replace(path)
 
 
+def checkpoint_bytes(agent: SACAgent, with_critic: bool = True) -> bytes:
+    """What an expert checkpoint keeps: the actor's parameters and, unless ``with_critic`` is off, the critics'.
+
+    Optimiser states and target networks are training state (``state.pkl``),
+    not part of an expert: leaving them out makes a checkpoint a quarter of
+    the agent's size, small enough to ship.
+    """
+    state = {"actor": agent.actor.params}
+    if with_critic:
+        state["critic"] = agent.critic.params
+    return serialization.msgpack_serialize(serialization.to_state_dict(state))
+
+
+def agent_from_checkpoint(template: SACAgent, data: bytes, where: str = "checkpoint") -> SACAgent:
+    """``template`` with the actor (and, if the checkpoint has them, the critics) of a saved checkpoint."""
+    try:
+        state = serialization.msgpack_restore(data)
+        agent = template.replace(actor=template.actor.replace(
+            params=serialization.from_state_dict(template.actor.params, state["actor"])))
+        if "critic" in state:
+            agent = agent.replace(critic=agent.critic.replace(
+                params=serialization.from_state_dict(template.critic.params, state["critic"])))
+    except (KeyError, ValueError, TypeError) as error:
+        raise ValueError(f"{where}: not an expert checkpoint of this network shape ({error})") from None
+    return agent
+
+
 def buffer_from_transitions(transitions: Transitions, capacity: int | None = None) -> ReplayBuffer:
     buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1], capacity or len(transitions))
     buffer.insert_transitions(transitions)
@@ -93,29 +144,63 @@ def buffer_from_transitions(transitions: Transitions, capacity: int | None = Non
 
 
 def evaluate(agent: SACAgent, env, episodes: int, seed: int) -> dict:
-    """The deterministic policy alone on ``episodes`` seeded episodes."""
-    successes, returns, lengths, q_means = [], [], [], []
+    """The deterministic policy alone on ``episodes`` seeded episodes, with the critic's calibration.
+
+    Calibration compares Q(s_t, pi(s_t)) with the discounted return actually
+    observed from s_t, sum_k gamma^k r_{t+k}, over every step of every
+    episode: ``q_bias`` is the mean difference (positive: optimistic),
+    ``q_abs_error`` its mean absolute value.  Q of a whole episode is computed
+    in one call, padded to the horizon so that it compiles once.
+    """
+    discount = agent.config.discount
+    successes, returns, lengths, q_first, errors = [], [], [], [], []
     for j in range(episodes):
         obs, _ = env.reset(seed=seed + j)
-        total, steps = 0.0, 0
+        observations, actions, rewards = [], [], []
         while True:
             action = np.asarray(agent.eval_actions(obs[None]))[0]
-            if steps == 0:
-                q_means.append(float(np.asarray(agent.q_values(obs[None], action[None])).mean()))
+            observations.append(obs)
+            actions.append(action)
             obs, reward, terminated, truncated, info = env.step(action)
-            total += reward
-            steps += 1
+            rewards.append(reward)
             if terminated or truncated:
                 break
+        q = episode_q_values(agent, np.asarray(observations), np.asarray(actions), env.horizon)
+        observed = discounted_returns(np.asarray(rewards), discount)
+        errors.append(q - observed)
+        q_first.append(q[0])
         successes.append(bool(info["success"]))
-        returns.append(total)
-        lengths.append(steps)
+        returns.append(float(np.sum(rewards)))
+        lengths.append(len(rewards))
+    errors = np.concatenate(errors)
     return {
         "success_rate": float(np.mean(successes)),
         "return": float(np.mean(returns)),
         "episode_length": float(np.mean(lengths)),
-        "q_mean": float(np.mean(q_means)),
+        "q_mean": float(np.mean(q_first)),
+        "q_bias": float(np.mean(errors)),
+        "q_abs_error": float(np.mean(np.abs(errors))),
     }
+
+
+def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
+    """G_t = sum_k discount^k r_{t+k} for every t of one episode."""
+    returns = np.zeros(len(rewards))
+    running = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        running = rewards[t] + discount * running
+        returns[t] = running
+    return returns
+
+
+def episode_q_values(agent: SACAgent, observations: np.ndarray, actions: np.ndarray, pad_to: int) -> np.ndarray:
+    """Ensemble-mean Q of one episode's (s_t, a_t), padded to ``pad_to`` rows so jit sees one shape."""
+    n = len(observations)
+    size = max(pad_to, n)
+    obs = np.zeros((size, observations.shape[1]), np.float32)
+    act = np.zeros((size, actions.shape[1]), np.float32)
+    obs[:n], act[:n] = observations, actions
+    return np.asarray(agent.q_values(obs, act)).mean(axis=0)[:n]
 
 
 def bc_warmstart(
@@ -132,6 +217,27 @@ def bc_warmstart(
             log(f"[bc] step {i + 1}/{steps}: squared error {float(info['bc_squared_error']):.4f}, "
                 f"spread nll {float(info['bc_spread_nll']):.3f}")
     return agent.with_actor_optimizer(rl_optimizer)
+
+
+def settings_compatible(saved, current: dict, defaults: dict) -> bool:
+    """Whether a saved run's settings equal ``current``.
+
+    A field the saved run does not know (added to the code since) matches when
+    its current value is its default: the saved run behaved as the default does,
+    provided new fields default to the old behaviour.
+    """
+    if not isinstance(saved, dict):
+        return False
+    for name, value in current.items():
+        if name not in saved:
+            if value != defaults.get(name):
+                return False
+        elif isinstance(value, dict) and isinstance(saved[name], dict):
+            if not settings_compatible(saved[name], value, defaults.get(name, {})):
+                return False
+        elif saved[name] != value:
+            return False
+    return set(saved) <= set(current)
 
 
 # -- the trainer ---------------------------------------------------------------------
@@ -188,7 +294,7 @@ class ExpertTrainer:
         if not self.state_path.is_file():
             return False
         state = pickle.loads(self.state_path.read_bytes())
-        if state.get("settings") != self._resumable_settings():
+        if not settings_compatible(state.get("settings"), self._resumable_settings(), self._default_settings()):
             raise ValueError(
                 f"{self.state_path}: holds a run with other experts settings than these (only total_steps may "
                 f"change between a run and its resume); move the folder away to start afresh. "
@@ -201,6 +307,11 @@ class ExpertTrainer:
             setattr(self, name, state[name])
         return True
 
+    def _default_settings(self) -> dict:
+        settings = dataclasses.asdict(ExpertConfig(sac=SACConfig()))
+        settings.pop("total_steps")
+        return settings
+
     def _resumable_settings(self) -> dict:
         """The settings a resume must share with the saved run (the budget may grow)."""
         settings = dataclasses.asdict(self.config)
@@ -210,7 +321,7 @@ class ExpertTrainer:
     def save_policy(self) -> Path:
         path = self.out_dir / "checkpoints" / f"step_{self.step}.msgpack"
         path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(path, serialization.to_bytes(self.agent))
+        atomic_write_bytes(path, checkpoint_bytes(self.agent))
         return path
 
     def write_eval_csv(self) -> None:
@@ -231,13 +342,22 @@ class ExpertTrainer:
         row = {"step": self.step, **result, "wall_s": round(self.elapsed, 2)}
         self.eval_rows.append(row)
         self.write_eval_csv()
-        # the next multiple of eval_every, so that curves of different runs share their x values
-        self.next_eval = (self.step // self.config.eval_every + 1) * self.config.eval_every
+        # the next multiple of the spacing, so that curves of different runs share their x values
+        spacing = self._eval_spacing()
+        self.next_eval = (self.step // spacing + 1) * spacing
         self.save_state()
         self.log(
             f"[eval] step {self.step}: success {result['success_rate']:.1%} over {self.config.eval_episodes} "
-            f"episodes, Q(s0, pi(s0)) {result['q_mean']:.3f}, episode length {result['episode_length']:.0f}"
+            f"episodes, Q(s0, pi(s0)) {result['q_mean']:.3f}, Q bias {result['q_bias']:+.3f} "
+            f"(mean |error| {result['q_abs_error']:.3f}), episode length {result['episode_length']:.0f}"
         )
+
+    def _eval_spacing(self) -> int:
+        rates = [row["success_rate"] for row in self.eval_rows]
+        rising = any(rate >= self.config.rise_from for rate in rates) and not any(rate > 0.7 for rate in rates)
+        if rising and self.config.rise_eval_every is not None:
+            return self.config.rise_eval_every
+        return self.config.eval_every
 
     def run(self) -> list[dict]:
         config, sac = self.config, self.config.sac
@@ -262,7 +382,7 @@ class ExpertTrainer:
                     started = time.perf_counter()
                 if finished:
                     break
-                obs, _ = self.env.reset(seed=config.seed * 1_000_003 + self.episode)
+                obs, _ = self.env.reset(seed=TRAIN_SEED_BASE + config.seed * 1_000_003 + self.episode)
                 episode_over = False
             if self.step < config.random_steps:
                 action = self.rng.uniform(-1, 1, size=self.env.action_space.shape).astype(np.float32)
@@ -305,35 +425,57 @@ class ExpertTrainer:
 
 
 def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = (0.5, 0.7)) -> dict:
-    """pi* = the best checkpoint (latest among ties); pi_h = the first inside ``band``.
+    """pi* = the best checkpoint (latest among ties); pi_h = the one closest to the band's middle.
 
-    If no checkpoint falls in the band, pi_h is the one closest to the band's
-    middle and the record says so.
+    pi_h is taken inside ``band`` where a checkpoint falls in it (the earliest
+    among equally close ones); otherwise the closest overall, and the record
+    says so.  Both are chosen on the evaluation seeds; :func:`measure_selection`
+    then measures them on the held-out test seeds.
     """
     if not eval_rows:
         raise ValueError("select: no evaluated checkpoints")
     best = max(eval_rows, key=lambda row: (row["success_rate"], row["step"]))
     low, high = band
+    middle = (low + high) / 2
     in_band = [row for row in eval_rows if low <= row["success_rate"] <= high]
+    candidates = in_band or eval_rows
+    human = min(candidates, key=lambda row: (abs(row["success_rate"] - middle), row["step"]))
     if in_band:
-        human, note = in_band[0], f"first checkpoint with success in [{low}, {high}]"
+        note = f"checkpoint closest to {middle:.0%} success among those in [{low}, {high}]"
     else:
-        middle = (low + high) / 2
-        human = min(eval_rows, key=lambda row: (abs(row["success_rate"] - middle), row["step"]))
         note = f"no checkpoint had success in [{low}, {high}]; took the closest to {middle}"
 
     def entry(row):
         return {
             "step": int(row["step"]),
             "checkpoint": f"checkpoints/step_{int(row['step'])}.msgpack",
-            "success_rate": float(row["success_rate"]),
+            "eval_success_rate": float(row["success_rate"]),
         }
 
     return {"pi_star": entry(best), "pi_h": {**entry(human), "in_band": bool(in_band), "note": note}}
 
 
-def write_selection(out_dir: str | Path, eval_rows: list[dict], extra: dict | None = None) -> dict:
-    selection = {**select_checkpoints(eval_rows), **(extra or {})}
+def measure_selection(selection: dict, load_agent: Callable[[str], SACAgent], env, config: ExpertConfig,
+                      log: Callable = print) -> dict:
+    """``selection`` with pi* and pi_h measured again on the ``test_episodes`` held-out test seeds."""
+    measured = dict(selection)
+    for role in ("pi_star", "pi_h"):
+        result = evaluate(load_agent(selection[role]["checkpoint"]), env, config.test_episodes, config.test_seed)
+        measured[role] = {
+            **selection[role],
+            "test_success_rate": result["success_rate"],
+            "test_episodes": config.test_episodes,
+            "test_seeds": [config.test_seed, config.test_seed + config.test_episodes - 1],
+            "test_q_bias": result["q_bias"],
+            "test_q_abs_error": result["q_abs_error"],
+        }
+        log(f"[test] {role} (step {selection[role]['step']}): {result['success_rate']:.1%} over "
+            f"{config.test_episodes} held-out episodes (evaluation seeds: {selection[role]['eval_success_rate']:.1%}), "
+            f"Q bias {result['q_bias']:+.3f}")
+    return measured
+
+
+def write_selection(out_dir: str | Path, selection: dict) -> dict:
     path = Path(out_dir) / "selected.json"
     atomic_write_bytes(path, (json.dumps(selection, indent=2) + "\n").encode())
     return selection

@@ -1,0 +1,52 @@
+"""Pin a job to its share of the CPU cores, so that jobs running side by side do not fight.
+
+Snakemake's ``threads:`` says how many cores a job may use but not which; XLA
+and MuJoCo would otherwise each size their thread pools to every core of the
+machine, and two jobs side by side would time-share all of them.  A job calls
+:func:`pin_threads` with its ``threads`` before the first JAX computation (XLA
+sizes its pool from the process's CPU affinity when the backend starts).  It
+claims that many cores no other steerbench job on this machine has claimed (an
+advisory ``flock`` per core under the system's temporary folder, released when
+the process ends, also when it is killed) and restricts itself to them.  If
+fewer are free, it takes the least loaded ones among what it may use, and says
+so.  The BLAS and OpenMP pools are sized through their usual variables.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+from pathlib import Path
+
+LOCK_DIR = Path(tempfile.gettempdir()) / "steerbench-cores"
+_held: list = []  # open lock files: the claim lasts as long as the process
+
+
+def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
+    """Restrict this process to ``threads`` cores and return them (sorted)."""
+    if threads < 1:
+        raise ValueError(f"--threads: expected a positive integer, got {threads}")
+    allowed = sorted(os.sched_getaffinity(0))
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[name] = str(threads)
+    if threads >= len(allowed):
+        return allowed
+    lock_dir.mkdir(parents=True, exist_ok=True)
+    claimed = []
+    for core in allowed:
+        if len(claimed) == threads:
+            break
+        handle = open(lock_dir / f"core{core}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        _held.append(handle)
+        claimed.append(core)
+    if len(claimed) < threads:  # every core is claimed: share, starting from the first allowed
+        claimed += [core for core in allowed if core not in claimed][: threads - len(claimed)]
+        print(f"[threads] fewer than {threads} free cores; sharing cores {sorted(claimed)}", flush=True)
+    os.sched_setaffinity(0, claimed)
+    return sorted(claimed)

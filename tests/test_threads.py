@@ -1,0 +1,45 @@
+"""Core pinning for jobs that run side by side."""
+
+import os
+
+import pytest
+
+from steerbench import threads
+
+
+@pytest.fixture
+def restore_affinity():
+    before = os.sched_getaffinity(0)
+    env = {name: os.environ.get(name) for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    held = list(threads._held)
+    yield
+    os.sched_setaffinity(0, before)
+    for handle in threads._held[len(held):]:
+        handle.close()
+    del threads._held[len(held):]
+    for name, value in env.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to share out")
+def test_two_jobs_claim_different_cores(tmp_path, restore_affinity):
+    first = threads.pin_threads(1, lock_dir=tmp_path)
+    assert os.sched_getaffinity(0) == set(first) and len(first) == 1
+    os.sched_setaffinity(0, set(range(os.cpu_count())))  # the second job starts with every core allowed
+    second = threads.pin_threads(1, lock_dir=tmp_path)
+    assert len(second) == 1 and second != first  # the first job's core is taken
+    assert os.environ["OMP_NUM_THREADS"] == "1"
+
+
+def test_asking_for_every_core_pins_nothing(tmp_path, restore_affinity):
+    allowed = sorted(os.sched_getaffinity(0))
+    assert threads.pin_threads(len(allowed) + 3, lock_dir=tmp_path) == allowed
+    assert sorted(os.sched_getaffinity(0)) == allowed
+
+
+def test_zero_threads_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="--threads: expected a positive integer"):
+        threads.pin_threads(0, lock_dir=tmp_path)
