@@ -10,6 +10,11 @@ scale: smoke             # smoke (default: every rule, tiny budgets) | lite | pa
 
 tasks: [lift, can, square]   # which robosuite tasks the DAG builds (names: lift, can, square)
 
+retrain_experts: false   # false: where the repository ships an expert (experts/<scale>/<task>/), install it and
+                         # re-verify it on the test seeds; true: train every expert from its demos
+expert_threads: 1        # cores per expert job (pinned); 1 lets `--cores 2` train two experts side by side,
+                         # which measured faster in total than one job on both cores (README, "Both cores")
+
 env:
   action_mode: osc_pose  # osc_pose: 7-D delta pose + gripper (sim experiments); position: 4-D xyz delta + gripper;
                          # or one per task: {lift: position, can: position, square: osc_pose}
@@ -22,7 +27,8 @@ env:
     square: 400
 
 demos:
-  n_episodes: 25         # successful scripted episodes kept per task (the paper warm-starts RLPD with 25)
+  n_episodes: 25         # successful scripted episodes kept per task (the paper warm-starts RLPD with 25);
+                         # or one count per task: {lift: 25, can: 100, square: 100}
   seed: 0                # episode i of the scripted expert is reset with seed + i
   max_attempts: 100      # give up (with an error) after this many failed episodes
   noise:                 # scripted-expert imperfection; 0 for clean demonstrations
@@ -88,6 +94,7 @@ scales:
       start_training: 100
       eval_every: 150
       eval_episodes: 2
+      test_episodes: 3
       bc_warmstart_steps: 20
       log_every: 100
       replay_capacity: 10000

@@ -24,3 +24,31 @@ def env_cache():
     yield get
     for env in built.values():
         env.close()
+
+
+# -- a trained point-mass expert, shared by the expert tests ---------------------------
+
+from steerbench.agents.sac import SACConfig  # noqa: E402
+from steerbench.envs.point_mass import PointMassEnv, point_mass_demos  # noqa: E402
+from steerbench.experts.train import ExpertConfig, ExpertTrainer  # noqa: E402
+
+# RLPD's ensemble of 10 matters even here: with 4 members the policy oscillated between 40 % and 100 %.
+TINY_SAC = SACConfig(hidden_dims=(64, 64), batch_size=128, utd_ratio=2, num_qs=10, init_temperature=0.01)
+
+
+def tiny_config(**changes):
+    base = dict(total_steps=3000, start_training=100, eval_every=1000, eval_episodes=20, log_every=1000,
+                replay_capacity=5000, seed=0, sac=TINY_SAC)
+    return ExpertConfig(**{**base, **changes})
+
+
+def quiet(*_):
+    pass
+
+
+@pytest.fixture(scope="session")
+def trained_point_mass(tmp_path_factory):
+    """A point-mass expert trained for 4000 steps: its folder and evaluation rows."""
+    out = tmp_path_factory.mktemp("point_mass")
+    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=4000), out, log=quiet).run()
+    return out, rows

@@ -19,28 +19,11 @@ from steerbench.experts.train import (
     write_selection,
 )
 
-# RLPD's ensemble of 10 matters even here: with 4 members the policy oscillated between 40 % and 100 %.
-TINY_SAC = SACConfig(hidden_dims=(64, 64), batch_size=128, utd_ratio=2, num_qs=10, init_temperature=0.01)
+from conftest import TINY_SAC, quiet, tiny_config
 
 
-def tiny_config(**changes):
-    base = dict(total_steps=3000, start_training=100, eval_every=1000, eval_episodes=20, log_every=1000,
-                replay_capacity=5000, seed=0, sac=TINY_SAC)
-    return ExpertConfig(**{**base, **changes})
-
-
-def quiet(*_):
-    pass
-
-
-@pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    out = tmp_path_factory.mktemp("point_mass")
-    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=4000), out, log=quiet).run()
-    return out, rows
-
-
-def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained):
+def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained_point_mass):
+    trained = trained_point_mass
     out, rows = trained
     # evaluations happen at the first episode boundary (horizon 30) at or past each
     # multiple of eval_every, the last at the end of the budget
@@ -55,7 +38,8 @@ def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained):
         assert -0.05 <= row["q_mean"] <= 1.05, row
 
 
-def test_eval_csv_and_checkpoints_are_written(trained):
+def test_eval_csv_and_checkpoints_are_written(trained_point_mass):
+    trained = trained_point_mass
     out, rows = trained
     with open(out / "eval.csv") as handle:
         table = list(csv.DictReader(handle))
@@ -114,7 +98,8 @@ def test_selection_picks_the_best_and_the_in_band_checkpoint_closest_to_60_perce
     assert json.loads((tmp_path / "selected.json").read_text())["pi_star"]["checkpoint"] == "checkpoints/step_40.msgpack"
 
 
-def test_selected_checkpoints_are_measured_again_on_disjoint_test_seeds(trained):
+def test_selected_checkpoints_are_measured_again_on_disjoint_test_seeds(trained_point_mass):
+    trained = trained_point_mass
     out, rows = trained
     config = tiny_config(test_episodes=30)
     seen = []

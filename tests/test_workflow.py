@@ -86,10 +86,14 @@ def test_tiny_expert_run_writes_eval_and_selection(workdir):
     assert result.returncode == 0, result.stderr
     expert = workdir / "results/smoke/experts/lift"
     table = (expert / "eval.csv").read_text().splitlines()
-    assert table[0] == "step,success_rate,return,episode_length,q_mean,wall_s" and len(table) >= 3
+    assert table[0] == "step,success_rate,return,episode_length,q_mean,q_bias,q_abs_error,wall_s" and len(table) >= 3
     selection = json.loads((expert / "selected.json").read_text())
     assert (expert / selection["pi_star"]["checkpoint"]).is_file()
     assert (expert / selection["pi_h"]["checkpoint"]).is_file()
+    for role in ("pi_star", "pi_h"):  # chosen on the evaluation seeds, measured on the test seeds
+        assert selection[role]["test_episodes"] >= 1 and 0 <= selection[role]["test_success_rate"] <= 1
+    assert selection["run"]["demos"]["episodes"] == 3
     assert selection["run"]["experts"]["total_steps"] == 300 and selection["run"]["git_revision"]
     log = (workdir / "results/smoke/logs/experts/lift.log").read_text()
     assert "[train] step 100/300" in log and "env steps/s" in log and "critic updates/s" in log
+    assert "[threads] pinned to cores" in log and "[test] pi_star" in log

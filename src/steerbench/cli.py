@@ -73,33 +73,64 @@ def cmd_demos(args: argparse.Namespace) -> int:
 
 
 def cmd_train_expert(args: argparse.Namespace) -> int:
-    """RLPD expert from the task's demos; resumes from ``--out-dir``/state.pkl when present.
+    """RLPD expert from the task's demos, or the shipped one installed and verified (``--install-from``).
 
-    When it has finished, pi* and pi_h are chosen on the evaluation seeds and
-    measured again on the held-out test seeds; ``selected.json`` has both.
+    Training resumes from ``--out-dir``/state.pkl when present.  When it has
+    finished, pi* and pi_h are chosen on the evaluation seeds and measured again
+    on the held-out test seeds; ``selected.json`` has both.
     """
     from .config import expert_job_from_settings, to_jsonable
     from .data.demos import load_demos
     from .envs.tasks import ManipulationEnv
-    from .experts.bundle import checkpoint_loader
+    from .experts.bundle import CheckpointLoader
     from .experts.train import ExpertTrainer, measure_selection, select_checkpoints, write_selection
     from .provenance import provenance
 
-    job = expert_job_from_settings(_settings(args, "experts"))
+    settings = _settings(args, "experts")
+    job = expert_job_from_settings(settings)
     _check_task(job, args)
     env = ManipulationEnv(job.env)
+    log = lambda line: print(line, flush=True)  # noqa: E731
+    if args.install_from:
+        from .experts.shipped import install_expert
+
+        record = {"env": to_jsonable(job.env), "experts": to_jsonable(job.experts)}
+        loader = CheckpointLoader(args.out_dir, job.env, job.experts)
+        template = loader.template
+        selection = install_expert(args.install_from, args.out_dir, record, env, job.experts, template, log=log)
+        _print_selection(args.task, selection)
+        return 0
+    if not args.demos:
+        raise ConfigError("train-expert: --demos is required unless --install-from names a shipped expert")
     demos = load_demos(args.demos, obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[job.env.action_mode])
-    print(f"[expert {args.task}] {demos.num_episodes} demos ({len(demos)} transitions) from {args.demos}", flush=True)
-    trainer = ExpertTrainer(env, demos, job.experts, args.out_dir, log=lambda line: print(line, flush=True))
+    log(f"[expert {args.task}] {demos.num_episodes} demos ({len(demos)} transitions) from {args.demos}")
+    trainer = ExpertTrainer(env, demos, job.experts, args.out_dir, log=log)
     rows = trainer.run()
     record = {"task": args.task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts),
               "demos": demo_provenance(args.demos), **provenance()}
     selection = measure_selection(
-        select_checkpoints(rows), checkpoint_loader(args.out_dir, job.env, job.experts), env, job.experts,
-        log=lambda line: print(line, flush=True),
+        select_checkpoints(rows), CheckpointLoader(args.out_dir, job.env, job.experts), env, job.experts, log=log
     )
     write_selection(args.out_dir, {**selection, "run": record})
     _print_selection(args.task, selection)
+    return 0
+
+
+def cmd_ship_expert(args: argparse.Namespace) -> int:
+    """Pack a trained expert for the repository: selection, curve, compact checkpoints of its stages."""
+    from .config import dataclass_from_mapping
+    from .envs.tasks import EnvConfig
+    from .experts.bundle import CheckpointLoader
+    from .experts.shipped import ship_expert
+    from .experts.train import ExpertConfig
+
+    run = json.loads((Path(args.trained) / "selected.json").read_text())["run"]
+    env = dataclass_from_mapping(EnvConfig, run["env"], "run.env")
+    experts = dataclass_from_mapping(ExpertConfig, run["experts"], "run.experts")
+    selection = ship_expert(args.trained, args.to, CheckpointLoader(args.trained, env, experts), args.stages)
+    size = sum(p.stat().st_size for p in Path(args.to).rglob("*") if p.is_file())
+    print(f"shipped {args.trained} -> {args.to}: stages {[s['step'] for s in selection['stages']]}, "
+          f"{size / 1e6:.2f} MB")
     return 0
 
 
@@ -120,7 +151,7 @@ def _print_selection(task: str, selection: dict) -> None:
 
 
 def cmd_plot_experts(args: argparse.Namespace) -> int:
-    from .plots.expert_curves import plot_expert_curves, read_eval_tables
+    from .plots.expert_curves import plot_expert_curves, read_eval_tables, read_selections
 
     paths = {}
     for item in args.eval_csv:
@@ -128,7 +159,8 @@ def cmd_plot_experts(args: argparse.Namespace) -> int:
         if not sep:
             raise ValueError(f"plot-experts: expected TASK=PATH, got {item!r}")
         paths[task] = path
-    for path in plot_expert_curves(read_eval_tables(paths), Path(args.out).with_suffix(''), args.scale):
+    table, selections = read_eval_tables(paths), read_selections(paths)
+    for path in plot_expert_curves(table, Path(args.out).with_suffix(''), args.scale, selections):
         print(f"wrote {path}")
     return 0
 
@@ -194,10 +226,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     expert = commands.add_parser("train-expert", help="train one task's RLPD expert and select pi*/pi_h")
     _add_settings_arguments(expert)
-    expert.add_argument("--demos", required=True, help="the task's demonstrations (robomimic HDF5)")
+    expert.add_argument("--demos", help="the task's demonstrations (robomimic HDF5), to train")
+    expert.add_argument("--install-from", help="a shipped expert folder to install and verify instead of training")
     expert.add_argument("--out-dir", required=True, help="folder for eval.csv, selected.json, checkpoints/")
     expert.add_argument("--threads", type=int, help="pin the job to this many free cores (Snakemake's threads)")
     expert.set_defaults(func=cmd_train_expert)
+
+    ship = commands.add_parser("ship-expert", help="pack a trained expert into a folder for the repository")
+    ship.add_argument("trained", help="the trained expert's folder (results/<scale>/experts/<task>)")
+    ship.add_argument("--to", required=True, help="where to write it (experts/<scale>/<task>)")
+    ship.add_argument("--stages", type=int, default=6, help="checkpoints to keep, spanning the learning curve")
+    ship.set_defaults(func=cmd_ship_expert)
 
     curves = commands.add_parser("plot-experts", help="learning curves of the experts (PDF and PNG)")
     curves.add_argument("eval_csv", nargs="+", help="TASK=path/to/eval.csv")

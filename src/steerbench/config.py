@@ -159,7 +159,9 @@ def env_block_for_task(resolved: dict, task: str) -> dict:
 
 
 def demo_block_for_task(resolved: dict, task: str) -> dict:
+    """The ``demos:`` block for one task: its file (if any) and its episode count (mirrored in common.smk)."""
     demos = dict(resolved["demos"])
+    demos["n_episodes"] = per_task(demos.get("n_episodes", 25), task)
     files = demos.pop("files", {}) or {}
     demos["file"] = files.get(task)
     demos["source"] = "file" if demos["file"] else "scripted"

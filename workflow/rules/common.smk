@@ -2,6 +2,7 @@
 # constraints live in the Snakefile: the linter wants rules and functions apart).
 import copy
 import json
+import os
 
 
 def _deep_merge(base, override):
@@ -36,7 +37,10 @@ def env_settings(task):
 
 
 def demo_settings(task):
+    # Mirrors steerbench.config.demo_block_for_task: the episode count may be per task.
     demos = dict(CFG["demos"])
+    count = demos["n_episodes"]
+    demos["n_episodes"] = count.get(task) if isinstance(count, dict) else count
     files = demos.pop("files")
     demos["file"] = files.get(task)
     demos["source"] = "file" if demos["file"] else "scripted"
@@ -52,6 +56,28 @@ def user_demo_file(wildcards):
     """A user's own robomimic HDF5 for this task, when config names one."""
     path = demo_settings(wildcards.task)["file"]
     return [path] if path else []
+
+
+def shipped_expert(task):
+    """The repository's shipped expert for this task at this scale, if it has one and retraining is off."""
+    folder = f"experts/{SCALE}/{task}"
+    if CFG["retrain_experts"] or not os.path.isfile(f"{folder}/selected.json"):
+        return None
+    return folder
+
+
+def expert_inputs(wildcards):
+    shipped = shipped_expert(wildcards.task)
+    if shipped:
+        return {"shipped": f"{shipped}/selected.json"}
+    return {"demos": f"{RESULTS}/demos/{wildcards.task}.hdf5"}
+
+
+def expert_source_arguments(wildcards):
+    shipped = shipped_expert(wildcards.task)
+    if shipped:
+        return f"--install-from {shipped}"
+    return f"--demos {RESULTS}/demos/{wildcards.task}.hdf5"
 
 
 def expert_job_json(wildcards):

@@ -1,16 +1,21 @@
-# RLPD experts: train from the demos, evaluate every checkpoint, select pi* and pi_h.
-# A killed job resumes from results/<scale>/experts/<task>/state.pkl when rerun.
+# RLPD experts: train from the demos, evaluate every checkpoint, select pi* and pi_h,
+# measure both on held-out test seeds.  Where the repository ships the expert
+# (experts/<scale>/<task>/), it is installed and re-verified instead, unless
+# --config retrain_experts=true.  A killed training job resumes from
+# results/<scale>/experts/<task>/state.pkl when rerun.
 
 
 rule expert:
     input:
-        demos=f"{RESULTS}/demos/{{task}}.hdf5",
+        unpack(expert_inputs),
     output:
         eval=f"{RESULTS}/experts/{{task}}/eval.csv",
         selected=f"{RESULTS}/experts/{{task}}/selected.json",
     params:
         settings=expert_job_json,
+        source=expert_source_arguments,
         out_dir=f"{RESULTS}/experts/{{task}}",
+    threads: CFG["expert_threads"]
     log:
         f"{RESULTS}/logs/experts/{{task}}.log",
     benchmark:
@@ -18,13 +23,13 @@ rule expert:
     conda:
         "../envs/steerbench.yaml"
     shell:
-        "steerbench train-expert --task {wildcards.task} --demos {input.demos} "
+        "steerbench train-expert --task {wildcards.task} {params.source} --threads {threads} "
         "--settings '{params.settings}' --out-dir {params.out_dir} > {log} 2>&1"
 
 
 rule expert_curves:
     input:
-        expand(f"{RESULTS}/experts/{{task}}/eval.csv", task=TASKS),
+        expand(f"{RESULTS}/experts/{{task}}/{{name}}", task=TASKS, name=["eval.csv", "selected.json"]),
     output:
         pdf=f"{RESULTS}/experts/learning_curves.pdf",
         png=f"{RESULTS}/experts/learning_curves.png",

@@ -6,7 +6,7 @@ description: >
   typo fails before any job runs.
 type: object
 additionalProperties: false
-required: [scale, tasks, env, demos, experts, scales]
+required: [scale, tasks, retrain_experts, expert_threads, env, demos, experts, scales]
 
 $defs:
   task_name:
@@ -54,7 +54,11 @@ $defs:
     type: object
     additionalProperties: false
     properties:
-      n_episodes: {type: integer, minimum: 1}
+      n_episodes:
+        description: successful episodes per task, one number for all or one per task
+        oneOf:
+          - {type: integer, minimum: 1}
+          - {$ref: "#/$defs/per_task_steps"}
       seed: {type: integer, minimum: 0}
       max_attempts: {type: integer, minimum: 0}
       noise: {$ref: "#/$defs/noise"}
@@ -123,6 +127,8 @@ $defs:
     additionalProperties: false
     properties:
       tasks: {$ref: "#/properties/tasks"}
+      retrain_experts: {$ref: "#/properties/retrain_experts"}
+      expert_threads: {$ref: "#/properties/expert_threads"}
       env: {$ref: "#/$defs/env"}
       demos: {$ref: "#/$defs/demos"}
       experts: {$ref: "#/$defs/experts"}
@@ -136,6 +142,8 @@ properties:
     items: {$ref: "#/$defs/task_name"}
     minItems: 1
     uniqueItems: true
+  retrain_experts: {type: boolean}
+  expert_threads: {type: integer, minimum: 1}
   env:
     allOf:
       - {$ref: "#/$defs/env"}

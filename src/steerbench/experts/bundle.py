@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from functools import partial
+from functools import cached_property, partial
 from pathlib import Path
 
 import jax
@@ -38,11 +38,21 @@ def load_agent(path: Path, template: SACAgent) -> SACAgent:
     return agent_from_checkpoint(template, path.read_bytes(), str(path))
 
 
-def checkpoint_loader(expert_dir: str | Path, env: EnvConfig, experts: ExpertConfig):
-    """A function from a checkpoint path (relative to ``expert_dir``) to the agent saved there."""
-    obs_dim = sum(obs_key_dims(env.task).values())
-    template = SACAgent.create(0, obs_dim, ACTION_DIMS[env.action_mode], experts.sac)
-    return lambda relative: load_agent(Path(expert_dir) / relative, template)
+@dataclass(frozen=True)
+class CheckpointLoader:
+    """Loads a checkpoint (a path relative to ``expert_dir``) into an agent of the run's network shape."""
+
+    expert_dir: str | Path
+    env: EnvConfig
+    experts: ExpertConfig
+
+    @cached_property
+    def template(self) -> SACAgent:
+        obs_dim = sum(obs_key_dims(self.env.task).values())
+        return SACAgent.create(0, obs_dim, ACTION_DIMS[self.env.action_mode], self.experts.sac)
+
+    def __call__(self, relative: str) -> SACAgent:
+        return load_agent(Path(self.expert_dir) / relative, self.template)
 
 
 @dataclass(frozen=True)
@@ -66,7 +76,7 @@ class ExpertBundle:
             experts = dataclass_from_mapping(ExpertConfig, run["experts"], f"{selected_path}: run.experts")
         except KeyError as missing:
             raise ValueError(f"{selected_path}: missing key {missing}") from None
-        load = checkpoint_loader(expert_dir, env, experts)
+        load = CheckpointLoader(expert_dir, env, experts)
         star, human = load(selection["pi_star"]["checkpoint"]), load(selection["pi_h"]["checkpoint"])
         return cls(task=env.task, star=star, human=human, selection=selection, v_samples=v_samples)
 

@@ -1,7 +1,16 @@
-"""Learning curves of the RLPD experts: evaluation success against env steps, one line per task."""
+"""Learning curves of the RLPD experts: success and Q calibration against env steps, one column per task.
+
+Top row: evaluation success, with the 50-70 % band from which pi_h is taken,
+and the selected pi* and pi_h marked (their success on the held-out test seeds
+in the legend).  Bottom row: the critic's calibration over the evaluation
+episodes, the mean of Q(s_t, pi(s_t)) minus the discounted return observed from
+s_t (bias) and its mean absolute value.  Tables without calibration columns
+(older runs) show the top row only.
+"""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -11,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 REQUIRED_COLUMNS = ("step", "success_rate")
+CALIBRATION_COLUMNS = ("q_bias", "q_abs_error")
 
 
 def read_eval_tables(paths: dict[str, str | Path]) -> pd.DataFrame:
@@ -25,18 +35,57 @@ def read_eval_tables(paths: dict[str, str | Path]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str) -> list[Path]:
+def read_selections(paths: dict[str, str | Path]) -> dict[str, dict]:
+    """The ``selected.json`` beside each task's eval.csv, where there is one."""
+    selections = {}
+    for task, path in paths.items():
+        selected = Path(path).with_name("selected.json")
+        if selected.is_file():
+            selections[task] = json.loads(selected.read_text())
+    return selections
+
+
+def _mark(ax, rows: pd.DataFrame, entry: dict, label: str, style: dict) -> None:
+    at = rows[rows["step"] == entry["step"]]
+    if at.empty:
+        return
+    test = entry.get("test_success_rate")
+    suffix = f" (test {test:.0%})" if test is not None else ""
+    ax.plot(at["step"], at["success_rate"], linestyle="none", label=f"{label}{suffix}", **style)
+
+
+def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
+                       selections: dict[str, dict] | None = None) -> list[Path]:
     """Write ``<out_stem>.pdf`` and ``.png``; the footnote names the scale and the data's origin."""
-    fig, ax = plt.subplots(figsize=(5.5, 3.5))
-    for task, rows in table.groupby("task", sort=False):
-        ax.plot(rows["step"], rows["success_rate"], marker="o", markersize=3, label=task)
-    ax.axhline(0.5, color="grey", lw=0.6, ls=":")
-    ax.axhline(0.7, color="grey", lw=0.6, ls=":")
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("evaluation success rate")
-    ax.set_ylim(-0.02, 1.02)
-    ax.legend(title="task", frameon=False)
-    ax.set_title("RLPD experts (dotted: the 50-70 % band for pi_h)", fontsize=9)
+    selections = selections or {}
+    tasks = list(dict.fromkeys(table["task"]))
+    calibrated = all(c in table.columns for c in CALIBRATION_COLUMNS) and table["q_bias"].notna().any()
+    rows_n = 2 if calibrated else 1
+    fig, axes = plt.subplots(rows_n, len(tasks), figsize=(3.6 * len(tasks), 2.8 * rows_n + 0.4),
+                             sharex="col", squeeze=False)
+    for column, task in enumerate(tasks):
+        rows = table[table["task"] == task]
+        ax = axes[0][column]
+        ax.axhspan(0.5, 0.7, color="grey", alpha=0.15, lw=0)
+        ax.plot(rows["step"], rows["success_rate"], marker="o", markersize=3, color="C0", label="evaluation")
+        if task in selections:
+            _mark(ax, rows, selections[task]["pi_star"], "pi*", {"marker": "*", "markersize": 13, "color": "C3"})
+            _mark(ax, rows, selections[task]["pi_h"], "pi_h", {"marker": "D", "markersize": 7, "color": "C2"})
+        ax.set_title(task)
+        ax.set_ylim(-0.02, 1.05)
+        ax.legend(frameon=False, fontsize=7, loc="upper left")
+        if column == 0:
+            ax.set_ylabel("success rate")
+        if calibrated:
+            cal = axes[1][column]
+            cal.axhline(0, color="grey", lw=0.6)
+            cal.plot(rows["step"], rows["q_bias"], marker="o", markersize=3, color="C1", label="bias")
+            cal.plot(rows["step"], rows["q_abs_error"], marker="s", markersize=3, color="C4", label="mean |error|")
+            cal.legend(frameon=False, fontsize=7)
+            if column == 0:
+                cal.set_ylabel("Q(s,pi(s)) - observed return")
+        axes[-1][column].set_xlabel("env steps")
+    fig.suptitle("RLPD experts (shaded: the 50-70 % band for pi_h)", fontsize=9)
     fig.text(0.01, 0.01, f"scale: {scale}; data: RLPD training from scripted demonstrations", fontsize=7, color="grey")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     out_stem = Path(out_stem)

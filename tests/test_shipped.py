@@ -1,0 +1,107 @@
+"""Shipped experts: packing a trained one compactly, installing it, refusing a mismatch or a broken one."""
+
+import json
+import os
+
+import pytest
+
+from conftest import quiet, tiny_config
+from steerbench.config import to_jsonable
+from steerbench.envs.point_mass import PointMassEnv
+from steerbench.experts.bundle import load_agent
+from steerbench.experts.shipped import (
+    ShippedExpertError,
+    binomial_tolerance,
+    install_expert,
+    pick_stages,
+    ship_expert,
+)
+from steerbench.experts.train import ExpertTrainer, measure_selection, select_checkpoints, write_selection
+
+
+def test_stages_span_the_success_range_and_keep_the_selected_ones():
+    rates = [0.0, 0.0, 0.0, 0.1, 0.35, 0.6, 0.8, 1.0, 1.0]
+    rows = [{"step": 1000 * i, "success_rate": r} for i, r in enumerate(rates)]
+    stages = pick_stages(rows, keep=[5000, 8000], count=6)
+    assert len(stages) == 6 and {5000, 8000} <= set(stages)
+    chosen = sorted(rates[s // 1000] for s in stages)
+    assert chosen[0] == 0.0 and chosen[-1] == 1.0 and len(set(chosen)) >= 5  # levels of skill, not all 0 %
+
+
+def test_binomial_tolerance_shrinks_with_episodes_and_allows_a_failure_at_100_percent():
+    assert binomial_tolerance(0.6, 400) < binomial_tolerance(0.6, 100)
+    assert binomial_tolerance(1.0, 100) >= 0.02
+    assert binomial_tolerance(0.5, 100) == pytest.approx(3 * (2 * 0.25 / 100) ** 0.5)
+
+
+@pytest.fixture
+def shipped(trained_point_mass, tmp_path):
+    """The trained point mass, selected, measured on test seeds and shipped as the rule would."""
+    out, rows = trained_point_mass
+    config = tiny_config(total_steps=4000, test_episodes=40)
+    template = ExpertTrainer(PointMassEnv(), _demos(), config, tmp_path / "template", log=quiet).agent
+    load = lambda relative: load_agent(out / relative, template)  # noqa: E731
+    selection = measure_selection(select_checkpoints(rows), load, PointMassEnv(), config, log=quiet)
+    run = {"env": {"task": "point_mass"}, "experts": to_jsonable(config)}
+    trained = tmp_path / "trained"
+    trained.mkdir()
+    for name in ("eval.csv",):
+        (trained / name).write_bytes((out / name).read_bytes())
+    write_selection(trained, {**selection, "run": run})
+    return ship_expert(trained, tmp_path / "shipped", load, count=4), tmp_path, config, template, run
+
+
+def _demos():
+    from steerbench.envs.point_mass import point_mass_demos
+
+    return point_mass_demos(1)
+
+
+def test_shipping_keeps_full_selected_checkpoints_and_actor_only_stages(shipped):
+    selection, root, *_ = shipped
+    folder = root / "shipped"
+    stages = selection["stages"]
+    assert len(stages) == 4
+    assert sorted(p.name for p in (folder / "checkpoints").iterdir()) == sorted(
+        f"step_{s['step']}.msgpack" for s in stages)
+    full = {selection["pi_star"]["step"], selection["pi_h"]["step"]}
+    sizes = {s["step"]: os.path.getsize(folder / s["checkpoint"]) for s in stages}
+    for stage in stages:
+        assert stage["has_critic"] == (stage["step"] in full)
+    if len(full) < len(stages):  # an actor-only stage is smaller than a stage with its critics
+        assert max(sizes[s] for s in sizes if s not in full) < min(sizes[s] for s in full)
+    assert json.loads((folder / "selected.json").read_text())["stages"] == stages
+
+
+def test_install_copies_and_re_verifies_pi_star(shipped):
+    selection, root, config, template, run = shipped
+    lines = []
+    installed = install_expert(root / "shipped", root / "installed", run, PointMassEnv(), config, template,
+                               log=lines.append)
+    assert installed["install"]["pi_star_test_success_rate"] == selection["pi_star"]["test_success_rate"]
+    assert "re-measured" in lines[0]
+    for stage in selection["stages"]:
+        assert (root / "installed" / stage["checkpoint"]).is_file()
+    assert (root / "installed" / "eval.csv").is_file()
+
+
+def test_install_refuses_other_settings_naming_them(shipped):
+    _, root, config, template, run = shipped
+    other = {**run, "experts": {**run["experts"], "seed": 7}}
+    with pytest.raises(ShippedExpertError, match=r"other settings .*differing: experts.seed.*retrain_experts=true"):
+        install_expert(root / "shipped", root / "installed", other, PointMassEnv(), config, template, log=quiet)
+    assert not (root / "installed").exists()  # nothing half-installed
+
+
+def test_install_fails_when_pi_star_no_longer_performs_as_recorded(shipped):
+    selection, root, config, template, run = shipped
+    record = json.loads((root / "shipped" / "selected.json").read_text())
+    record["pi_star"]["test_success_rate"] = 0.0 if selection["pi_star"]["test_success_rate"] > 0.5 else 1.0
+    (root / "shipped" / "selected.json").write_text(json.dumps(record))
+    with pytest.raises(ShippedExpertError, match="more than the binomial tolerance"):
+        install_expert(root / "shipped", root / "installed", run, PointMassEnv(), config, template, log=quiet)
+
+
+def test_install_without_a_shipped_expert_says_how_to_train(tmp_path):
+    with pytest.raises(ShippedExpertError, match="no shipped expert here; train one with retrain_experts=true"):
+        install_expert(tmp_path / "none", tmp_path / "out", {}, PointMassEnv(), tiny_config(), None, log=quiet)
