@@ -169,10 +169,11 @@ def demo_block_for_task(resolved: dict, task: str) -> dict:
 
 
 def expert_block_for_task(resolved: dict, task: str) -> dict:
-    """The ``experts:`` block with the per-task step budget picked out."""
+    """The ``experts:`` block for one task: its step budget, and its ``by_task`` overrides merged in."""
     experts = dict(resolved["experts"])
     budgets = experts.pop("total_steps")
-    return {**experts, "total_steps": budgets[task]}
+    overrides = (experts.pop("by_task", None) or {}).get(task) or {}
+    return deep_merge({**experts, "total_steps": budgets[task]}, overrides)
 
 
 @dataclass(frozen=True)

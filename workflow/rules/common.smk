@@ -82,9 +82,12 @@ def expert_source_arguments(wildcards):
 
 def expert_job_json(wildcards):
     """The resolved settings `steerbench train-expert --settings` takes, as JSON."""
+    # Mirrors steerbench.config.expert_block_for_task: the task's budget and by_task overrides.
     experts = dict(CFG["experts"])
     budgets = experts.pop("total_steps")
     experts["total_steps"] = budgets[wildcards.task]
+    overrides = (experts.pop("by_task", None) or {}).get(wildcards.task) or {}
+    experts = _deep_merge(experts, overrides)
     return json.dumps({"env": env_settings(wildcards.task), "experts": experts})
 
 

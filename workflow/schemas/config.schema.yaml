@@ -122,6 +122,19 @@ $defs:
       log_every: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
       sac: {$ref: "#/$defs/sac"}
+      by_task:
+        description: per-task overrides of any of these settings (total_steps excepted), merged key by key
+        type: [object, "null"]
+        additionalProperties: false
+        properties:
+          lift: {$ref: "#/$defs/expert_overrides"}
+          can: {$ref: "#/$defs/expert_overrides"}
+          square: {$ref: "#/$defs/expert_overrides"}
+  expert_overrides:
+    allOf:
+      - {$ref: "#/$defs/experts"}
+      - not: {required: [total_steps]}
+      - not: {required: [by_task]}
   overrides:
     type: object
     additionalProperties: false
