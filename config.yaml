@@ -99,17 +99,21 @@ scales:
       log_every: 100
       replay_capacity: 10000
       sac: {hidden_dims: [64, 64], batch_size: 32, utd_ratio: 1, num_qs: 2}
-  lite:
+  lite:                  # the recipe chosen by experiment (docs/expert_recipes.md); experts ship in experts/lite/
     env:
-      action_mode: {lift: position, can: position, square: osc_pose}
+      action_mode: {lift: position, can: position, square: osc_pose}  # Square must turn the nut: 7-D
     demos:
-      n_episodes: 25
+      n_episodes: {lift: 25, can: 100, square: 100}  # scripted demos are free; BC on Can needs the 100
     experts:
-      total_steps: {lift: 40000, can: 100000, square: 150000}
+      total_steps: {lift: 30000, can: 30000, square: 150000}
       eval_every: 5000
-      rise_eval_every: 2500
+      rise_eval_every: 1000  # evaluate densely through the rise, so pi_h near 60 % exists
+      rise_from: 0.1
       eval_episodes: 50
-      sac: {utd_ratio: 2, init_temperature: 0.01, num_qs: 2, num_min_qs: 2}
+      sac: {utd_ratio: 2, init_temperature: 0.01, num_qs: 2, num_min_qs: 2, bc_weight: 1.0}
+      by_task:
+        can: {bc_warmstart_steps: 2000}
+        square: {bc_warmstart_steps: 2000}
   paper:
     demos:
       n_episodes: 25

@@ -88,7 +88,7 @@ def test_install_copies_and_re_verifies_pi_star(shipped):
 def test_install_refuses_other_settings_naming_them(shipped):
     _, root, config, template, run = shipped
     other = {**run, "experts": {**run["experts"], "seed": 7}}
-    with pytest.raises(ShippedExpertError, match=r"other settings .*differing: experts.seed.*retrain_experts=true"):
+    with pytest.raises(ShippedExpertError, match=r"other settings .*differing: experts.seed.*retrain_experts=True"):
         install_expert(root / "shipped", root / "installed", other, PointMassEnv(), config, template, log=quiet)
     assert not (root / "installed").exists()  # nothing half-installed
 
@@ -103,5 +103,5 @@ def test_install_fails_when_pi_star_no_longer_performs_as_recorded(shipped):
 
 
 def test_install_without_a_shipped_expert_says_how_to_train(tmp_path):
-    with pytest.raises(ShippedExpertError, match="no shipped expert here; train one with retrain_experts=true"):
+    with pytest.raises(ShippedExpertError, match="no shipped expert here; train one with retrain_experts=True"):
         install_expert(tmp_path / "none", tmp_path / "out", {}, PointMassEnv(), tiny_config(), None, log=quiet)

@@ -265,6 +265,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .jax_cache import enable_compilation_cache
+
+    enable_compilation_cache()  # README, "Compilation cache"
     args = build_parser().parse_args(argv)
     try:
         if getattr(args, "threads", None) is not None:

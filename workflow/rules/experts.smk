@@ -1,7 +1,7 @@
 # RLPD experts: train from the demos, evaluate every checkpoint, select pi* and pi_h,
 # measure both on held-out test seeds.  Where the repository ships the expert
 # (experts/<scale>/<task>/), it is installed and re-verified instead, unless
-# --config retrain_experts=true.  A killed training job resumes from
+# --config retrain_experts=True.  A killed training job resumes from
 # results/<scale>/experts/<task>/state.pkl when rerun.
 
 

@@ -3,7 +3,7 @@
 The layout (robomimic's ``low_dim`` datasets)::
 
     data/                       attrs: total (transitions), env_args (JSON)
-      demo_<i>/                 attrs: num_samples (T)
+      demo_<i>/                 attrs: num_samples (T), model_file (MJCF XML of the scene)
         obs/<key>               (T, d)  observation before each action
         next_obs/<key>          (T, d)  observation after it
         actions                 (T, A)
@@ -15,6 +15,14 @@ The layout (robomimic's ``low_dim`` datasets)::
 file) into :class:`Transitions`, the flat arrays the replay buffers take, and
 refuses a file that lacks a key or has wrong shapes with a message naming the
 file, the demo and the key.
+
+``env_args`` is robomimic's: ``env_name``, ``type`` (1: robosuite) and
+``env_kwargs``, exactly the keyword arguments of ``robosuite.make`` that rebuild
+the environment (controller config included), so robomimic and robosuite's own
+tools can recreate it and, with ``model_file``, restore each demo's scene
+(README, "Replaying the demos").  This project's own record (config, action
+mode, versions) lives under ``env_args["steerbench"]``; files without it
+(robomimic's own) are read all the same.
 """
 
 from __future__ import annotations
@@ -57,8 +65,10 @@ def write_demos(path: str | Path, episodes: Sequence[dict], env_args: dict) -> N
     """Write episodes (as returned by :func:`steerbench.envs.scripted.rollout`) to ``path``.
 
     Each episode holds ``obs`` and ``states`` with one more entry than ``actions``
-    (the final observation).  The file is written under a temporary name and
-    renamed, so an interrupted run never leaves a half-written demo file behind.
+    (the final observation), and optionally ``model_file``, the scene's MJCF XML,
+    stored as the demo's ``model_file`` attribute as robomimic does.  The file is
+    written under a temporary name and renamed, so an interrupted run never leaves
+    a half-written demo file behind.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -70,6 +80,8 @@ def write_demos(path: str | Path, episodes: Sequence[dict], env_args: dict) -> N
             num = len(episode["actions"])
             group = data.create_group(f"demo_{i}")
             group.attrs["num_samples"] = num
+            if episode.get("model_file"):
+                group.attrs["model_file"] = episode["model_file"]
             obs = {k: np.stack([o[k] for o in episode["obs"]]) for k in OBS_KEYS}
             for key, values in obs.items():
                 group.create_dataset(f"obs/{key}", data=values[:-1])

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..config import DemoJob, to_jsonable
 from ..envs.scripted import make_expert, rollout
-from ..envs.tasks import TASKS, ManipulationEnv
+from ..envs.tasks import TASKS, ManipulationEnv, robosuite_kwargs
 from ..provenance import provenance
 from .demos import write_demos
 
@@ -55,17 +55,16 @@ def collect_demos(job: DemoJob, log=print) -> tuple[list[dict], dict]:
 
 
 def env_args(job: DemoJob, summary: dict) -> dict:
-    """robomimic's ``env_args`` (env_name, type 1 = robosuite, env_kwargs) plus our provenance."""
+    """robomimic's ``env_args`` (env_name, type 1 = robosuite, env_kwargs) plus our provenance.
+
+    ``env_kwargs`` holds only what ``robosuite.make`` takes (the controller config
+    included), so ``robosuite.make(env_name, **env_kwargs)`` rebuilds the
+    environment; the action mode and everything else of ours is under ``steerbench``.
+    """
     return {
         "env_name": TASKS[job.env.task].robosuite_name,
         "type": 1,
-        "env_kwargs": {
-            "robots": ["Panda"],
-            "control_freq": job.env.control_freq,
-            "reward_shaping": False,
-            "use_object_obs": True,
-            "action_mode": job.env.action_mode,
-        },
+        "env_kwargs": robosuite_kwargs(job.env),
         "steerbench": {
             "env": to_jsonable(job.env),
             "demos": to_jsonable(job.demos),

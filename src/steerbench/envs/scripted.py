@@ -345,4 +345,5 @@ def rollout(env: ManipulationEnv, expert: ScriptedExpert, seed: int) -> dict:
         if terminated or truncated:
             break
     episode["success"] = success
+    episode["model_file"] = env.model_xml()  # robomimic's per-demo model XML, for reset_to
     return episode

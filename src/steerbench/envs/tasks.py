@@ -27,7 +27,9 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import logging
 import os
+import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -99,6 +101,7 @@ def controller_config(action_mode: str) -> dict:
     which holds the initial orientation, so a 3-D input moves the gripper without
     tilting it (the paper's SpaceMouse-style human experiments).
     """
+    import_robosuite()
     from robosuite.controllers import load_composite_controller_config
 
     config = load_composite_controller_config(controller="BASIC", robot="Panda")
@@ -115,11 +118,47 @@ def controller_config(action_mode: str) -> dict:
     return config
 
 
-def quiet_robosuite() -> None:
-    """robosuite logs INFO lines (controller files, missing macros) on every build."""
-    import logging
+# What robosuite logs as warnings on import that does not concern this project: the
+# private macro file (robosuite's defaults are what we run), robosuite_models (other
+# robots) and mink (whole-body IK for humanoids).  Every other warning still shows.
+ROBOSUITE_NOISE: tuple[str, ...] = (
+    "No private macro file found!",
+    "It is recommended to use a private macro file",
+    "To setup, run: python",  # ... robosuite/scripts/setup_macros.py
+    "Could not import robosuite_models.",
+    "Could not load the mink-based whole-body IK.",
+)
 
-    logging.getLogger("robosuite_logs").setLevel(logging.WARNING)
+
+class _DropRobosuiteNoise(logging.Filter):
+    """Drops the records of :data:`ROBOSUITE_NOISE` from robosuite's logger, and nothing else."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not record.getMessage().startswith(ROBOSUITE_NOISE)
+
+
+def quiet_robosuite() -> None:
+    """Silence robosuite's import-time notices and its INFO lines; keep its real warnings.
+
+    Must run before robosuite is first imported (the notices are logged while it
+    imports), so every import of robosuite here goes through :func:`import_robosuite`.
+    Idempotent.
+    """
+    logger = logging.getLogger("robosuite_logs")
+    if not any(isinstance(f, _DropRobosuiteNoise) for f in logger.filters):
+        logger.addFilter(_DropRobosuiteNoise())
+    if "robosuite" in sys.modules:
+        # robosuite's logger is set to INFO when it is imported: controller files, etc.
+        logger.setLevel(logging.WARNING)
+
+
+def import_robosuite():
+    """``import robosuite``, without its import-time notices (:func:`quiet_robosuite`)."""
+    quiet_robosuite()
+    import robosuite
+
+    quiet_robosuite()
+    return robosuite
 
 
 MODEL_SEED = 0  # seeds what robosuite draws once, while it builds the model (Lift's cube size)
@@ -151,32 +190,54 @@ def seeded_model_randomness(seed: int = MODEL_SEED):
 
 def make_robosuite(config: EnvConfig):
     """The bare robosuite environment that :class:`ManipulationEnv` wraps."""
-    import robosuite
-
-    quiet_robosuite()
+    robosuite = import_robosuite()
     spec = TASKS[config.task]
     with seeded_model_randomness():
         return _build(robosuite, spec, config)
 
 
-def _build(robosuite, spec: TaskSpec, config: EnvConfig):
-    return robosuite.make(
-        spec.robosuite_name,
-        robots="Panda",
-        controller_configs=controller_config(config.action_mode),
-        has_renderer=False,
-        has_offscreen_renderer=False,
-        use_camera_obs=False,
-        use_object_obs=True,
-        reward_shaping=False,
-        control_freq=config.control_freq,
+def robosuite_kwargs(config: EnvConfig) -> dict[str, Any]:
+    """The keyword arguments of ``robosuite.make`` that build ``config``'s environment (JSON-able).
+
+    The demo files store them as robomimic's ``env_args["env_kwargs"]``, so that
+    ``robosuite.make(env_args["env_name"], **env_args["env_kwargs"])`` rebuilds this
+    very environment (controller included); nothing else may go in here.
+    """
+    return {
+        "robots": "Panda",
+        "controller_configs": controller_config(config.action_mode),
+        "has_renderer": False,
+        "has_offscreen_renderer": False,
+        "use_camera_obs": False,
+        "use_object_obs": True,
+        "reward_shaping": False,
+        "control_freq": config.control_freq,
         # The wrapper owns the horizon (it reports truncation); robosuite must not
         # stop stepping on its own.
-        horizon=10**9,
-        ignore_done=True,
-        hard_reset=False,
-        **dict(spec.robosuite_kwargs),
-    )
+        "horizon": 10**9,
+        "ignore_done": True,
+        "hard_reset": False,
+        **dict(TASKS[config.task].robosuite_kwargs),
+    }
+
+
+def _build(robosuite, spec: TaskSpec, config: EnvConfig):
+    return robosuite.make(spec.robosuite_name, **robosuite_kwargs(config))
+
+
+def sync_controllers(sim_env) -> None:
+    """Refresh the robot controllers' cached state (pose, Jacobians, mass matrix) from the sim now.
+
+    robosuite fills that cache while it resets, before it has finished (the gripper
+    is still where the previous episode left it), and the first control step of an
+    episode uses it as is.  Refreshing it after ``reset()`` makes the first step a
+    function of the start state alone, so an episode can be replayed exactly from
+    its first ``states`` entry (the README's replay recipe does the same).
+    """
+    for robot in sim_env.robots:
+        robot.composite_controller.update_state()
+        for part in robot.composite_controller.part_controllers.values():
+            part.update(force=True)
 
 
 class ManipulationEnv(gym.Env):
@@ -190,6 +251,7 @@ class ManipulationEnv(gym.Env):
         self.task = config.task
         self.horizon = config.resolved_horizon
         self.sim_env = make_robosuite(config)
+        self._model_xml: str | None = None
         self._enable_only_needed_observables()
         obs_dim = sum(obs_key_dims(config.task).values())
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float32)
@@ -230,6 +292,7 @@ class ManipulationEnv(gym.Env):
         super().reset(seed=seed)
         self._seed_sim(seed)
         self.sim_env.reset()
+        sync_controllers(self.sim_env)
         # robosuite's reset observation has the object-relative terms (object to
         # end-effector) zeroed, because the gripper-pose sensor they read from the
         # observation cache has not run yet; a second read fills them in.
@@ -272,6 +335,17 @@ class ManipulationEnv(gym.Env):
     def sim_state(self) -> np.ndarray:
         """MuJoCo's flattened state (robomimic's ``states`` dataset)."""
         return np.array(self.sim_env.sim.get_state().flatten())
+
+    def model_xml(self) -> str:
+        """The MJCF XML the simulator was built from (robomimic's per-demo ``model_file``).
+
+        robosuite's own model, not ``sim.model.get_xml()``: MuJoCo saves the XML it
+        loaded *last*, which is another environment's once a process has built two.
+        The model never changes after the build (``hard_reset=False``).
+        """
+        if self._model_xml is None:
+            self._model_xml = self.sim_env.model.get_xml()
+        return self._model_xml
 
     @property
     def elapsed_steps(self) -> int:

@@ -103,7 +103,7 @@ def install_expert(shipped_dir: str | Path, out_dir: str | Path, settings: dict,
     shipped_dir, out_dir = Path(shipped_dir), Path(out_dir)
     selected = shipped_dir / "selected.json"
     if not selected.is_file():
-        raise ShippedExpertError(f"{selected}: no shipped expert here; train one with retrain_experts=true")
+        raise ShippedExpertError(f"{selected}: no shipped expert here; train one with retrain_experts=True")
     selection = json.loads(selected.read_text())
     wanted, recorded = comparable_settings(settings), comparable_settings(selection["run"])
     if wanted != recorded:
@@ -113,7 +113,7 @@ def install_expert(shipped_dir: str | Path, out_dir: str | Path, settings: dict,
         )
         raise ShippedExpertError(
             f"{selected}: the shipped expert was trained with other settings than the config asks for "
-            f"(differing: {', '.join(differing)}); run with --config retrain_experts=true to train one for "
+            f"(differing: {', '.join(differing)}); run with --config retrain_experts=True to train one for "
             "these settings"
         )
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -134,7 +134,7 @@ def install_expert(shipped_dir: str | Path, out_dir: str | Path, settings: dict,
             f"{selected}: pi* reaches {result['success_rate']:.1%} on the test seeds here, against "
             f"{star['test_success_rate']:.1%} recorded (more than the binomial tolerance of {tolerance:.1%}): "
             "the simulator or the observations differ from where it was trained (versions recorded there: "
-            f"{selection['run'].get('versions')}); retrain with --config retrain_experts=true"
+            f"{selection['run'].get('versions')}); retrain with --config retrain_experts=True"
         )
     selection["install"] = {"from": str(shipped_dir), "pi_star_test_success_rate": result["success_rate"],
                             "tolerance": tolerance}
