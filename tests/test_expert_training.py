@@ -142,6 +142,10 @@ def test_evaluations_come_closer_together_while_the_curve_rises(tmp_path):
     assert trainer._eval_spacing() == 250  # rising
     trainer.eval_rows.append({"success_rate": 0.75})
     assert trainer._eval_spacing() == 1000  # past the pi_h band
+    # the training episodes can start the rise before any evaluation does
+    trainer.eval_rows = [{"success_rate": 0.0}]
+    trainer.recent.extend([True] * 5 + [False] * 15)  # 25 % of the last 20
+    assert trainer._eval_spacing() == 250
     with pytest.raises(ValueError, match="experts.rise_eval_every"):
         tiny_config(eval_every=1000, rise_eval_every=2000)
 
@@ -240,3 +244,12 @@ def test_bc_warm_start_then_critic_warm_up_before_the_actor_learns(tmp_path):
 def test_negative_budgets_are_refused_by_name():
     with pytest.raises(ValueError, match="experts.critic_warmup_steps"):
         tiny_config(critic_warmup_steps=-1)
+
+
+def test_a_rise_brings_the_next_evaluation_forward(tmp_path):
+    config = tiny_config(total_steps=1000, eval_every=1000, rise_eval_every=250, eval_episodes=10)
+    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), config, tmp_path, log=quiet).run()
+    steps = [r["step"] for r in rows]
+    assert rows[0]["success_rate"] >= config.rise_from  # rising from the start
+    for mark, step in zip([250, 500, 750], steps[1:4]):  # at the first episode boundary past each mark
+        assert mark <= step < mark + 30

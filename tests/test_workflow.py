@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from steerbench.data.demos import load_demos, read_env_args
@@ -20,6 +21,7 @@ def workdir(tmp_path):
     for item in ("Snakefile", "config.yaml"):
         shutil.copy(ROOT / item, tmp_path / item)
     shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
+    shutil.copytree(ROOT / "experts", tmp_path / "experts")
     return tmp_path
 
 
@@ -97,3 +99,27 @@ def test_tiny_expert_run_writes_eval_and_selection(workdir):
     log = (workdir / "results/smoke/logs/experts/lift.log").read_text()
     assert "[train] step 100/300" in log and "env steps/s" in log and "critic updates/s" in log
     assert "[threads] pinned to cores" in log and "[test] pi_star" in log
+
+
+def test_lite_expert_is_installed_from_the_repository_and_verified(workdir):
+    shipped = json.loads((ROOT / "experts/lite/lift/selected.json").read_text())
+    result = snakemake(workdir, "--cores", "1", "results/lite/experts/lift/selected.json", "--config", "scale=lite")
+    assert result.returncode == 0, result.stdout + result.stderr
+    installed = json.loads((workdir / "results/lite/experts/lift/selected.json").read_text())
+    assert installed["pi_star"] == shipped["pi_star"] and installed["install"]["from"] == "experts/lite/lift"
+    assert not (workdir / "results/lite/demos").exists()  # nothing was trained, so no demos were made
+    log = (workdir / "results/lite/logs/experts/lift.log").read_text()
+    assert "[install] pi* (step" in log and "re-measured" in log
+    from steerbench.experts.bundle import ExpertBundle
+
+    bundle = ExpertBundle.load(workdir / "results/lite/experts/lift")
+    assert bundle.pi_star(np.zeros((2, 19), np.float32)).shape == (2, 4)  # the lite Lift expert acts in 4-D
+
+
+def test_a_shipped_expert_under_other_settings_is_refused_with_the_way_out(workdir):
+    other = override(workdir, "other.yaml", "scales: {lite: {experts: {seed: 3}}}\n")
+    result = snakemake(workdir, "--cores", "1", "results/lite/experts/lift/selected.json", "--config", "scale=lite",
+                       "--configfile", other)
+    assert result.returncode != 0
+    log = (workdir / "results/lite/logs/experts/lift.log").read_text()
+    assert "differing: experts.seed" in log and "retrain_experts=True" in log

@@ -57,6 +57,7 @@ EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q
 # test seeds (test_seed + j), so the policy never trains on an episode it is
 # scored on, nor replays the demos' own initial states.
 TRAIN_SEED_BASE = 10_000_000
+RECENT_EPISODES = 20  # training episodes in the "recent success" of the progress lines and the rise trigger
 
 
 @dataclass(frozen=True)
@@ -267,6 +268,7 @@ class ExpertTrainer:
         self.next_eval = 0  # evaluate the untrained policy first: the curve starts at step 0
         self.elapsed = 0.0
         self.eval_rows: list[dict] = []
+        self.recent: deque = deque(maxlen=RECENT_EPISODES)  # success of the latest training episodes
         self.bc_done = False
 
     # -- checkpoints --------------------------------------------------------
@@ -286,6 +288,7 @@ class ExpertTrainer:
             "elapsed": self.elapsed,
             "eval_rows": self.eval_rows,
             "bc_done": self.bc_done,
+            "recent": list(self.recent),
             "settings": self._resumable_settings(),
         }
         atomic_write_bytes(self.state_path, pickle.dumps(state))
@@ -305,6 +308,7 @@ class ExpertTrainer:
         self.rng.bit_generator.state = state["rng"]
         for name in ("step", "episode", "next_eval", "elapsed", "eval_rows", "bc_done"):
             setattr(self, name, state[name])
+        self.recent = deque(state.get("recent", []), maxlen=RECENT_EPISODES)
         return True
 
     def _default_settings(self) -> dict:
@@ -352,9 +356,25 @@ class ExpertTrainer:
             f"(mean |error| {result['q_abs_error']:.3f}), episode length {result['episode_length']:.0f}"
         )
 
+    def _next_evaluation(self) -> int:
+        """The step of the next evaluation: the scheduled one, or sooner if a rise has begun since."""
+        if not self.eval_rows:
+            return self.next_eval
+        spacing = self._eval_spacing()
+        return min(self.next_eval, (self.eval_rows[-1]["step"] // spacing + 1) * spacing)
+
     def _eval_spacing(self) -> int:
+        """``rise_eval_every`` while the curve rises, else ``eval_every``.
+
+        The rise starts when an evaluation, or the recent training episodes
+        (whose stochastic policy tends to succeed first), reach ``rise_from``:
+        with a BC term a curve can go from 0 to 100 % between two evaluations
+        ``eval_every`` apart.  It ends when an evaluation passes 70 %.
+        """
         rates = [row["success_rate"] for row in self.eval_rows]
-        rising = any(rate >= self.config.rise_from for rate in rates) and not any(rate > 0.7 for rate in rates)
+        training = float(np.mean(self.recent)) if len(self.recent) == self.recent.maxlen else 0.0
+        started = training >= self.config.rise_from or any(rate >= self.config.rise_from for rate in rates)
+        rising = started and not any(rate > 0.7 for rate in rates)
         if rising and self.config.rise_eval_every is not None:
             return self.config.rise_eval_every
         return self.config.eval_every
@@ -370,14 +390,14 @@ class ExpertTrainer:
                 self.agent, self.demos, config.bc_warmstart_steps, sac.batch_size, config.bc_lr, self.rng, self.log
             )
             self.bc_done = True
-        recent = deque(maxlen=20)
+        recent = self.recent
         window_start, window_steps, window_updates = time.perf_counter(), 0, 0
         episode_over = True  # the state on disk is always at an episode boundary
         while True:
             if episode_over:
                 finished = self.step >= config.total_steps
                 last_evaluated = self.eval_rows[-1]["step"] if self.eval_rows else None
-                if self.step >= self.next_eval or (finished and last_evaluated != self.step):
+                if self.step >= self._next_evaluation() or (finished and last_evaluated != self.step):
                     self._evaluate_and_checkpoint(started)
                     started = time.perf_counter()
                 if finished:
