@@ -105,13 +105,14 @@ scales:
     demos:
       n_episodes: {lift: 25, can: 100, square: 100}  # scripted demos are free; BC on Can needs the 100
     experts:
-      total_steps: {lift: 15000, can: 30000, square: 150000}
+      total_steps: {lift: 15000, can: 30000, square: 20000}
       eval_every: 5000
       rise_eval_every: 1000  # evaluate densely through the rise, so pi_h near 60 % exists
       rise_from: 0.1
       eval_episodes: 50
       sac: {utd_ratio: 2, init_temperature: 0.01, num_qs: 2, num_min_qs: 2, bc_weight: 1.0}
       by_task:
+        lift: {rise_eval_every: 250, rise_from: 0.05}  # Lift goes from 0 to 90 % within 2.5k steps
         can: {bc_warmstart_steps: 2000}
         square: {bc_warmstart_steps: 2000}
   paper:

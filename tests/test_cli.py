@@ -43,3 +43,16 @@ def test_demos_from_the_config_file_by_hand(tmp_path, capsys):
 def test_missing_config_file_is_named(capsys, tmp_path):
     code = main(["demos", "--task", "lift", "--config", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "x")])
     assert code == 2 and "nope.yaml: no such config file" in capsys.readouterr().err
+
+
+def test_train_expert_needs_demos_or_a_shipped_expert(capsys, tmp_path):
+    settings = json.dumps({"env": {"task": "lift", "horizon": 5}, "experts": {"total_steps": 10}})
+    code = main(["train-expert", "--task", "lift", "--settings", settings, "--out-dir", str(tmp_path)])
+    assert code == 2
+    assert "--demos is required unless --install-from names a shipped expert" in capsys.readouterr().err
+
+
+def test_threads_must_be_positive(capsys, tmp_path):
+    settings = json.dumps({"env": {"task": "lift"}, "experts": {}})
+    code = main(["train-expert", "--task", "lift", "--settings", settings, "--out-dir", str(tmp_path), "--threads", "0"])
+    assert code == 2 and "--threads: expected a positive integer" in capsys.readouterr().err
