@@ -105,7 +105,7 @@ scales:
     demos:
       n_episodes: {lift: 25, can: 100, square: 100}  # scripted demos are free; BC on Can needs the 100
     experts:
-      total_steps: {lift: 15000, can: 30000, square: 20000}
+      total_steps: {lift: 15000, can: 45000, square: 20000}
       eval_every: 5000
       rise_eval_every: 1000  # evaluate densely through the rise, so pi_h near 60 % exists
       rise_from: 0.1
