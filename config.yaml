@@ -50,8 +50,8 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   eval_every: 5000       # env steps between evaluations (each saves a checkpoint)
   eval_episodes: 50      # seeded evaluation episodes of the deterministic policy per checkpoint
   eval_seed: 100000      # evaluation episode j resets with eval_seed + j (the same for every checkpoint)
-  rise_eval_every: null  # env steps between evaluations while the curve rises (some evaluation reached
-                         # rise_from, none yet above 70 %), so that a checkpoint near 60 % exists for pi_h;
+  rise_eval_every: null  # env steps between evaluations while the curve rises (an evaluation or the recent
+                         # training episodes reached rise_from, no evaluation yet above 70 %), so that a checkpoint near 60 % exists for pi_h;
                          # null: eval_every throughout
   rise_from: 0.2         # success that marks the start of the rise
   test_episodes: 100     # held-out episodes on which the selected pi* and pi_h are measured again (what counts)

@@ -56,8 +56,8 @@ class SACConfig:
     target_clip: tuple[float, ...] | None = (0.0, 1.0)
     # A behaviour-cloning term on the demo half of the actor's minibatch:
     # actor loss + w_n * squared error of tanh(mean) to the demo actions, with
-    # w_n = bc_weight * max(0, 1 - n / bc_decay_steps) at actor update n
-    # (bc_decay_steps 0: constant).  0 is RLPD (no such term).
+    # w_n = bc_weight * max(0, 1 - n / bc_decay_steps), n the actor's step counter
+    # (warm-start BC steps included; bc_decay_steps 0: constant).  0 is RLPD (no such term).
     bc_weight: float = 0.0
     bc_decay_steps: int = 0
 

@@ -27,7 +27,14 @@ import shutil
 from pathlib import Path
 from typing import Callable
 
-from .train import ExpertConfig, agent_from_checkpoint, atomic_write_bytes, checkpoint_bytes, evaluate
+from .train import (
+    ExpertConfig,
+    agent_from_checkpoint,
+    atomic_write_bytes,
+    checkpoint_bytes,
+    evaluate,
+    write_selection,
+)
 
 STAGE_COUNT = 6  # checkpoints kept per shipped expert, spanning its learning curve (pi* and pi_h among them)
 
@@ -76,7 +83,7 @@ def ship_expert(trained_dir: str | Path, shipped_dir: str | Path, load_agent: Ca
         selection["stages"].append({"step": step, "checkpoint": relative, "eval_success_rate": rates[step],
                                     "has_critic": step in full})
     shutil.copy(trained_dir / "eval.csv", shipped_dir / "eval.csv")
-    atomic_write_bytes(shipped_dir / "selected.json", (json.dumps(selection, indent=2) + "\n").encode())
+    write_selection(shipped_dir, selection)
     return selection
 
 
@@ -138,5 +145,5 @@ def install_expert(shipped_dir: str | Path, out_dir: str | Path, settings: dict,
         )
     selection["install"] = {"from": str(shipped_dir), "pi_star_test_success_rate": result["success_rate"],
                             "tolerance": tolerance}
-    atomic_write_bytes(out_dir / "selected.json", (json.dumps(selection, indent=2) + "\n").encode())
+    write_selection(out_dir, selection)
     return selection

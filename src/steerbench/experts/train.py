@@ -23,8 +23,8 @@ evaluation episode ``j`` with ``eval_seed + j``, the same for every checkpoint;
 the selected checkpoints are then measured again on held-out test episodes
 ``test_seed + j`` (:func:`measure_selection`), and those are the numbers that count.
 
-While the curve rises (some evaluation reached ``rise_from``, none yet passed 70 %),
-evaluations come every ``rise_eval_every`` steps instead of ``eval_every``, so
+While the curve rises (an evaluation or the recent training episodes reached
+``rise_from``, no evaluation yet passed 70 %), evaluations come every ``rise_eval_every`` steps instead of ``eval_every``, so
 that a checkpoint near 60 % exists for pi_h even when the curve is steep.
 """
 
@@ -71,7 +71,7 @@ class ExpertConfig:
     eval_episodes: int = 50
     eval_seed: int = 100_000  # evaluation episode j resets with eval_seed + j
     rise_eval_every: int | None = None  # shorter spacing while the curve rises (see rise_from)
-    rise_from: float = 0.2  # "rising": some evaluation reached this success, none yet passed 70 %
+    rise_from: float = 0.2  # "rising": an evaluation or the recent training episodes reached this success
     test_episodes: int = 100  # held-out episodes on which the selected pi* and pi_h are measured again
     test_seed: int = 200_000  # test episode j resets with test_seed + j (disjoint from the evaluation seeds)
     replay_capacity: int = 1_000_000
@@ -312,7 +312,7 @@ class ExpertTrainer:
         return True
 
     def _default_settings(self) -> dict:
-        settings = dataclasses.asdict(ExpertConfig(sac=SACConfig()))
+        settings = dataclasses.asdict(ExpertConfig())
         settings.pop("total_steps")
         return settings
 
