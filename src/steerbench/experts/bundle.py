@@ -22,6 +22,7 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pandas as pd
 
 from ..agents.sac import SACAgent
 from ..config import dataclass_from_mapping
@@ -61,6 +62,7 @@ class ExpertBundle:
     star: SACAgent
     human: SACAgent
     selection: dict
+    loader: CheckpointLoader
     v_samples: int = V_SAMPLES
 
     @classmethod
@@ -78,7 +80,31 @@ class ExpertBundle:
             raise ValueError(f"{selected_path}: missing key {missing}") from None
         load = CheckpointLoader(expert_dir, env, experts)
         star, human = load(selection["pi_star"]["checkpoint"]), load(selection["pi_h"]["checkpoint"])
-        return cls(task=env.task, star=star, human=human, selection=selection, v_samples=v_samples)
+        return cls(task=env.task, star=star, human=human, selection=selection, loader=load, v_samples=v_samples)
+
+    @property
+    def env(self) -> EnvConfig:
+        """The environment the experts were trained in (task, action mode, horizon)."""
+        return self.loader.env
+
+    def stages(self) -> list[dict]:
+        """Checkpoints along the expert's learning curve: step, eval_success_rate, checkpoint (relative path).
+
+        A shipped expert lists the stages it keeps in ``selected.json``; a trained
+        one has a checkpoint at every evaluation in ``eval.csv``.
+        """
+        if "stages" in self.selection:
+            return [dict(stage) for stage in self.selection["stages"]]
+        eval_csv = Path(self.loader.expert_dir) / "eval.csv"
+        rows = pd.read_csv(eval_csv)
+        return [
+            {"step": int(r.step), "eval_success_rate": float(r.success_rate), "checkpoint": f"checkpoints/step_{int(r.step)}.msgpack"}
+            for r in rows.itertuples()
+        ]
+
+    def load_stage(self, checkpoint: str) -> SACAgent:
+        """One stage's agent (its actor at least), from a path relative to the expert folder."""
+        return self.loader(checkpoint)
 
     def pi_star(self, observations) -> np.ndarray:
         return np.asarray(self.star.eval_actions(jnp.asarray(observations)))

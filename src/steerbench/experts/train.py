@@ -33,7 +33,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import os
 import pickle
 import time
 from collections import deque
@@ -49,6 +48,7 @@ from flax import serialization
 from ..agents.sac import SACAgent, SACConfig
 from ..data.demos import Transitions
 from ..data.replay import ReplayBuffer, sample_symmetric
+from ..fileio import atomic_write_bytes
 
 EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
 
@@ -100,15 +100,6 @@ class ExpertConfig:
 
 
 # -- small pieces ------------------------------------------------------------------
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as handle:
-        handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
-    tmp.replace(path)
 
 
 def checkpoint_bytes(agent: SACAgent, with_critic: bool = True) -> bytes:
