@@ -3,6 +3,7 @@
     steerbench demos --task lift --config config.yaml --out results/smoke/demos/lift.hdf5
     steerbench scripted-eval --task square --episodes 50
     steerbench check-demos path/to/low_dim.hdf5 --task can
+    steerbench check-interventions path/to/interventions.parquet
 
 Each subcommand takes its settings either as ``--settings JSON`` (what the
 rules pass: the resolved config block) or from ``--config FILE [--scale S]``.
@@ -205,6 +206,37 @@ def cmd_scripted_eval(args: argparse.Namespace) -> int:
     return 0 if result["success_rate"] >= args.min_success else 1
 
 
+def cmd_collect_interventions(args: argparse.Namespace) -> int:
+    """A person supervises one stage of an expert live (keyboard or SpaceMouse); every step is logged."""
+    from .data.interventions import write_interventions
+    from .envs.tasks import ManipulationEnv
+    from .humans.collect import collect_interventions, policy_from_expert, real_time
+    from .humans.devices import DeviceSupervisor, DeviceUnavailableError, open_device
+
+    policy = policy_from_expert(args.expert_dir, args.stage)
+    if policy.env.task != args.task:
+        raise ConfigError(f"--expert-dir {args.expert_dir} is a {policy.env.task!r} expert but --task is {args.task!r}")
+    env_config = policy.env.replace(randomize_init=False) if args.fixed_init else policy.env
+    if env_config.action_mode != "position":
+        print(f"warning: this expert acts in {env_config.action_mode} ({ACTION_DIMS[env_config.action_mode]}-D); "
+              "the paper's human study used 4-D position actions, so the person's rotation is zero",
+              file=sys.stderr, flush=True)
+    env = ManipulationEnv(env_config, has_renderer=args.render)
+    try:
+        device = open_device(args.device, env)
+    except DeviceUnavailableError as error:
+        print(f"steerbench collect-interventions: {error}", file=sys.stderr)
+        return 2
+    supervisor = DeviceSupervisor(device, env_config.action_mode, release_steps=args.release_steps)
+    print(f"[collect {args.task} {args.participant}] supervising stage {args.stage} (step {policy.step}): hold input "
+          f"on the {args.device} to take over; let go for {args.release_steps} steps to hand back", flush=True)
+    table = collect_interventions(env, policy, supervisor, args.episodes, args.seed, args.task, args.participant,
+                                  learner_step=policy.step, on_step=real_time(env_config.control_freq))
+    write_interventions(table, args.out)
+    print(f"wrote {args.out}: {args.episodes} episodes, {len(table)} steps", flush=True)
+    return 0
+
+
 def cmd_check_demos(args: argparse.Namespace) -> int:
     from .data.demos import load_demos
 
@@ -213,6 +245,38 @@ def cmd_check_demos(args: argparse.Namespace) -> int:
           f"obs {transitions.observations.shape[1]}-D, actions {transitions.actions.shape[1]}-D, "
           f"{int(transitions.terminals.sum())} successful endings")
     return 0
+
+
+def cmd_check_interventions(args: argparse.Namespace) -> int:
+    """Validate an intervention file (Parquet, CSV, or human-in-the-loop HDF5 with --task) and summarise it."""
+    from .data.hitl_import import load_interventions_source
+
+    table = load_interventions_source(args.path, task=args.task)
+    _print_intervention_summary(args.path, table)
+    return 0
+
+
+def cmd_import_interventions(args: argparse.Namespace) -> int:
+    """Convert intervention data (HDF5, Parquet or CSV) into the project's Parquet file."""
+    from .data.hitl_import import load_interventions_source
+    from .data.interventions import write_interventions
+
+    table = load_interventions_source(args.source, args.task, args.participant)
+    write_interventions(table, args.out)
+    _print_intervention_summary(args.out, table)
+    return 0
+
+
+def _print_intervention_summary(path: str, table) -> None:
+    from .data.hitl_import import SKIPPED_ATTR
+    from .data.interventions import summary
+
+    skipped = table.attrs.get(SKIPPED_ATTR, [])
+    print(f"{path}: valid, {len(table)} steps" + (f" ({len(skipped)} pure demonstrations skipped)" if skipped else ""))
+    for row in summary(table).itertuples():
+        print(f"  {row.task} {row.participant}: {row.episodes} episodes, {row.steps} steps, "
+              f"{row.takeovers} takeovers, intervening {row.intervening_share:.1%}, "
+              f"success {row.episode_success:.0%} ({row.source})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -256,11 +320,39 @@ def build_parser() -> argparse.ArgumentParser:
     scripted.add_argument("--out", help="also write the result as JSON here")
     scripted.set_defaults(func=cmd_scripted_eval)
 
+    from .humans.devices import RELEASE_STEPS
+
+    collect = commands.add_parser("collect-interventions", help="a person supervises an expert stage live; log it")
+    collect.add_argument("--task", required=True, choices=sorted(TASKS))
+    collect.add_argument("--expert-dir", required=True, help="expert folder with selected.json (the policy supervised)")
+    collect.add_argument("--stage", default="pi_h", help="pi_h, pi_star, or a checkpoint step among its stages")
+    collect.add_argument("--device", default="keyboard", choices=["keyboard", "spacemouse"])
+    collect.add_argument("--participant", required=True, help="who supervises (a name or id)")
+    collect.add_argument("--episodes", type=int, default=5)
+    collect.add_argument("--seed", type=int, default=0, help="episode i resets with seed + i")
+    collect.add_argument("--fixed-init", action="store_true", help="the same initial poses every episode (the paper)")
+    collect.add_argument("--release-steps", type=int, default=RELEASE_STEPS, help="quiet steps before control returns")
+    collect.add_argument("--render", action="store_true", help="open robosuite's on-screen viewer (needs a display)")
+    collect.add_argument("--out", required=True, help="Parquet file to write (the intervention schema)")
+    collect.set_defaults(func=cmd_collect_interventions)
+
     check = commands.add_parser("check-demos", help="validate a robomimic low_dim HDF5 against a task")
     check.add_argument("path")
     check.add_argument("--task", required=True, choices=sorted(TASKS))
     check.add_argument("--action-dim", type=int, default=None)
     check.set_defaults(func=cmd_check_demos)
+
+    check_hitl = commands.add_parser("check-interventions", help="validate an intervention file and summarise it")
+    check_hitl.add_argument("path", help="Parquet or CSV (the intervention table), or human-in-the-loop HDF5")
+    check_hitl.add_argument("--task", help="the task: required for HDF5; for a table, check only its rows")
+    check_hitl.set_defaults(func=cmd_check_interventions)
+
+    import_hitl = commands.add_parser("import-interventions", help="convert intervention data into our Parquet")
+    import_hitl.add_argument("source", help="human-in-the-loop HDF5, or Parquet/CSV in the intervention schema")
+    import_hitl.add_argument("--task", required=True, help="the task (for a table: keep its rows only)")
+    import_hitl.add_argument("--participant", required=True, help="who supervised (for a table: keep their rows)")
+    import_hitl.add_argument("--out", required=True, help="Parquet file to write")
+    import_hitl.set_defaults(func=cmd_import_interventions)
     return parser
 
 

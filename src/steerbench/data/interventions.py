@@ -105,7 +105,8 @@ def validate_interventions(df: pd.DataFrame, where: str = "<table>") -> pd.DataF
         if pd.api.types.is_bool_dtype(values):
             out[column] = values.astype(bool)
             continue
-        numeric = pd.to_numeric(values, errors="coerce")
+        words = {"true": 1, "false": 0}
+        numeric = pd.to_numeric(values.map(lambda v: words.get(v.strip().lower(), v) if isinstance(v, str) else v), errors="coerce")
         if numeric.isna().any() or not numeric.isin([0, 1]).all():
             _fail(where, column, f"expected true/false (or 0/1), found {values.iloc[_first_bad((numeric.isna() | ~numeric.isin([0, 1])).to_numpy())]!r}")
         out[column] = numeric.astype(bool)
@@ -173,7 +174,7 @@ def read_interventions(path: str | Path) -> pd.DataFrame:
         raise InterventionDataError(f"{path}: no such file")
     try:
         if path.suffix.lower() == ".csv":
-            df = pd.read_csv(path)
+            df = pd.read_csv(path, dtype={column: str for column in STRING_COLUMNS})
         elif path.suffix.lower() in (".parquet", ".pq"):
             df = pd.read_parquet(path)
         else:

@@ -188,12 +188,17 @@ def seeded_model_randomness(seed: int = MODEL_SEED):
         np.random.default_rng = original
 
 
-def make_robosuite(config: EnvConfig):
-    """The bare robosuite environment that :class:`ManipulationEnv` wraps."""
+def make_robosuite(config: EnvConfig, has_renderer: bool = False):
+    """The bare robosuite environment that :class:`ManipulationEnv` wraps.
+
+    ``has_renderer`` opens robosuite's on-screen viewer (needs a display), for a
+    person supervising live; it changes nothing else and is not part of
+    :func:`robosuite_kwargs`, which describes the simulated environment alone.
+    """
     robosuite = import_robosuite()
     spec = TASKS[config.task]
     with seeded_model_randomness():
-        return _build(robosuite, spec, config)
+        return _build(robosuite, spec, config, has_renderer)
 
 
 def robosuite_kwargs(config: EnvConfig) -> dict[str, Any]:
@@ -221,8 +226,8 @@ def robosuite_kwargs(config: EnvConfig) -> dict[str, Any]:
     }
 
 
-def _build(robosuite, spec: TaskSpec, config: EnvConfig):
-    return robosuite.make(spec.robosuite_name, **robosuite_kwargs(config))
+def _build(robosuite, spec: TaskSpec, config: EnvConfig, has_renderer: bool = False):
+    return robosuite.make(spec.robosuite_name, **{**robosuite_kwargs(config), "has_renderer": has_renderer})
 
 
 def sync_controllers(sim_env) -> None:
@@ -245,12 +250,13 @@ class ManipulationEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, config: EnvConfig | None = None, **overrides: Any):
+    def __init__(self, config: EnvConfig | None = None, *, has_renderer: bool = False, **overrides: Any):
+        """``has_renderer``: open robosuite's on-screen viewer (live supervision; needs a display)."""
         config = (config or EnvConfig()).replace(**overrides)
         self.config = config
         self.task = config.task
         self.horizon = config.resolved_horizon
-        self.sim_env = make_robosuite(config)
+        self.sim_env = make_robosuite(config, has_renderer=has_renderer)
         self._model_xml: str | None = None
         self._enable_only_needed_observables()
         obs_dim = sum(obs_key_dims(config.task).values())

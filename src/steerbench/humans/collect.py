@@ -1,0 +1,132 @@
+"""Live collection of interventions: a person supervises a learner, every step is logged.
+
+:func:`collect_interventions` runs seeded episodes of ``policy`` with every step
+routed through :class:`~steerbench.humans.mixture.RolloutMixture` (the same
+routing the training loop uses), so the robot does the supervisor's action
+while it intervenes and the learner's otherwise.  Each step becomes one row of
+the intervention dataset (:mod:`steerbench.data.interventions`, source
+``collected``): the observation before the action, what the learner proposed
+(always, also during takeovers) and what was executed.
+
+The supervisor is normally a :class:`~steerbench.humans.devices.DeviceSupervisor`
+behind a keyboard or SpaceMouse; the learner is one stage of a trained expert
+(:func:`policy_from_expert`), the paper's setting of a fixed policy supervised by
+a person.  ``steerbench collect-interventions`` wires them together.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import pandas as pd
+
+from ..data.interventions import validate_interventions
+from .mixture import MixedStep, RolloutMixture, Supervisor
+
+Policy = Callable[[np.ndarray], np.ndarray]
+StepHook = Callable[[int, int, MixedStep], None]  # (episode, t, routed step), after env.step
+
+
+def collect_interventions(
+    env,
+    policy: Policy,
+    supervisor: Supervisor,
+    episodes: int,
+    seed: int,
+    task: str,
+    participant: str,
+    learner_step: int = -1,
+    max_steps: int | None = None,
+    on_step: StepHook | None = None,
+) -> pd.DataFrame:
+    """``episodes`` supervised episodes (episode ``i`` resets with ``seed + i``), as a validated intervention table.
+
+    An episode ends on success, at the environment's horizon, or after
+    ``max_steps`` steps.  ``on_step(episode, t, step)`` runs after every
+    environment step (the CLI paces the loop to real time there).  One progress
+    line per episode is printed.
+    """
+    if episodes < 1:
+        raise ValueError(f"episodes: expected a positive count, got {episodes}")
+    mixture = RolloutMixture(supervisor)
+    rows: list[dict[str, Any]] = []
+    for episode in range(episodes):
+        episode_seed = seed + episode
+        observation, _ = env.reset(seed=episode_seed)
+        mixture.reset(episode_seed)
+        steps: list[dict[str, Any]] = []
+        success = False
+        while True:
+            observation = np.asarray(observation, dtype=np.float32)
+            routed = mixture.step(observation, np.asarray(policy(observation), dtype=np.float32))
+            next_observation, _, terminated, truncated, info = env.step(routed.executed_action)
+            steps.append({
+                "t": len(steps),
+                "observation": observation.copy(),  # copies: a policy or env may reuse its arrays
+                "policy_action": routed.policy_action.copy(),
+                "executed_action": routed.executed_action.copy(),
+                "intervening": routed.intervening,
+            })
+            if on_step is not None:
+                on_step(episode, len(steps) - 1, routed)
+            success = bool(info.get("success", terminated))
+            observation = next_observation
+            if terminated or truncated or (max_steps is not None and len(steps) >= max_steps):
+                break
+        shared = {"task": task, "participant": participant, "episode": episode, "learner_step": learner_step,
+                  "episode_success": success, "source": "collected"}
+        rows.extend({**shared, **step} for step in steps)
+        person_share = np.mean([step["intervening"] for step in steps])
+        print(f"[collect {task} {participant}] episode {episode + 1}/{episodes} (seed {episode_seed}): "
+              f"{len(steps)} steps, {mixture.takeovers} takeovers ({person_share:.0%} of steps by the person), "
+              f"{'success' if success else 'failure'}", flush=True)
+    return validate_interventions(pd.DataFrame(rows), f"collected {task}/{participant}")
+
+
+def real_time(hz: float) -> StepHook:
+    """An ``on_step`` hook that holds the loop to ``hz`` steps per second, so a person can follow and steer."""
+    period = 1.0 / hz
+    last = [time.perf_counter()]
+
+    def wait(episode: int, t: int, step: MixedStep) -> None:
+        remaining = period - (time.perf_counter() - last[0])
+        if remaining > 0 and t > 0:  # the first step of an episode follows a reset: no waiting
+            time.sleep(remaining)
+        last[0] = time.perf_counter()
+
+    return wait
+
+
+@dataclass(frozen=True)
+class StagePolicy:
+    """One learning stage of an expert as a deterministic policy, with what the collector logs about it."""
+
+    agent: Any  # SACAgent
+    step: int  # the checkpoint's training step (the table's learner_step)
+    env: Any  # EnvConfig the expert was trained in (task, action mode, horizon)
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        return np.asarray(self.agent.eval_actions(np.asarray(observation, np.float32)[None]))[0]
+
+
+def policy_from_expert(expert_dir: str | Path, stage: str | int = "pi_h") -> StagePolicy:
+    """The deterministic policy (tanh of the mean) of ``stage``: ``pi_h``, ``pi_star`` or a step of ``bundle.stages()``."""
+    from ..experts.bundle import ExpertBundle
+
+    bundle = ExpertBundle.load(expert_dir)
+    if stage == "pi_h":
+        return StagePolicy(bundle.human, int(bundle.selection["pi_h"]["step"]), bundle.env)
+    if stage == "pi_star":
+        return StagePolicy(bundle.star, int(bundle.selection["pi_star"]["step"]), bundle.env)
+    try:
+        step = int(stage)
+    except ValueError:
+        raise ValueError(f"stage: expected pi_h, pi_star or a checkpoint step, got {stage!r}") from None
+    stages = {int(entry["step"]): entry for entry in bundle.stages()}
+    if step not in stages:
+        raise ValueError(f"{expert_dir}: no stage at step {step}; its stages are {sorted(stages)}")
+    return StagePolicy(bundle.load_stage(stages[step]["checkpoint"]), step, bundle.env)

@@ -1,0 +1,45 @@
+"""Action suboptimality on Q* (RLIF, Luo et al. 2024a): take over when the learner's action is worse.
+
+    g(s_t, a_t) = 1[Q*(s_t, pi*(s_t)) - Q*(s_t, a_t) > threshold], flipped with probability ``flip``
+
+Markovian: it looks at the current step only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .base import Gate, check_probability, register
+
+
+@register("q_value")
+@dataclass(frozen=True)
+class QValueGate(Gate):
+    threshold: float = 0.1  # value gap Q*(s, a*) - Q*(s, a_pi) above which the human takes over
+    flip: float = 0.0  # probability that the decision is the opposite of the rule's
+
+    signals: ClassVar[tuple[str, ...]] = ("q_expert", "q_policy")
+    shape_params: ClassVar[tuple[str, ...]] = ("threshold",)
+    rate_params: ClassVar[tuple[str, ...]] = ("flip",)
+
+    def __post_init__(self) -> None:
+        check_probability(f"{self.name}.flip", self.flip)
+
+    def condition(self, sig: dict[str, np.ndarray]) -> np.ndarray:
+        return np.nan_to_num(sig["q_expert"] - sig["q_policy"], nan=-np.inf) > self.threshold
+
+    def probability(self, sig: dict[str, np.ndarray]) -> np.ndarray:
+        return np.where(self.condition(sig), 1.0 - self.flip, self.flip)
+
+    def calibrated(self, sig, onsets, candidates) -> "QValueGate":
+        holds = self.condition(sig)[candidates]
+        disagree = np.mean(holds != onsets[candidates]) if candidates.any() else 0.0
+        # Flipping more than half the decisions would invert the rule; 0.5 is pure noise.
+        return self.replace(flip=float(np.clip(disagree, 1e-6, 0.5)))
+
+    @classmethod
+    def default_grid(cls) -> dict[str, list]:
+        return {"threshold": [round(0.01 * i, 2) for i in range(0, 51)]}

@@ -1,0 +1,89 @@
+"""What the gating models read from the expert bundle, per step: the *signals*.
+
+A gate never calls a network itself.  For every step it is given, in one
+batched and jitted call, the quantities it needs (:data:`SIGNALS`):
+
+===============  ================================================================
+``v_star``       V*(s) = E_{a ~ pi*} Q*(s, a)  (Monte-Carlo, common random numbers)
+``q_expert``     Q*(s, pi*(s)): the value of the expert's action
+``q_policy``     Q*(s, a_pi): the value of what the learner proposed
+``q_human``      Q*(s, pi_h(s)): the value of the human's nominal action
+``action_diff``  ||a_pi - pi*(s)||_2
+===============  ================================================================
+
+Fitting computes them once over a whole intervention table (the ``signals``
+table of the DAG); the training loop computes them one state at a time.  The
+cost of one step is measured by ``benchmarks/gate_cost.py``.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..agents.sac import SACAgent
+
+SIGNALS: tuple[str, ...] = ("v_star", "q_expert", "q_policy", "q_human", "action_diff")
+
+
+@partial(jax.jit, static_argnames=("names", "v_samples"))
+def _signals(star: SACAgent, human: SACAgent, observations, policy_actions, names: tuple[str, ...], v_samples: int):
+    means, log_stds = star.actor.apply_fn({"params": star.actor.params}, observations)
+    expert_actions = jnp.tanh(means)
+
+    def q(actions):
+        return star.q_values(observations, actions).mean(axis=0)
+
+    out = {}
+    if "v_star" in names:
+        # Same standard-normal draws for every state, so V*(s) depends on s alone.
+        noise = jax.random.normal(jax.random.PRNGKey(0), (v_samples, means.shape[-1]))
+        out["v_star"] = jax.vmap(lambda eps: q(jnp.tanh(means + jnp.exp(log_stds) * eps)))(noise).mean(axis=0)
+    if "q_expert" in names:
+        out["q_expert"] = q(expert_actions)
+    if "q_policy" in names:
+        out["q_policy"] = q(policy_actions)
+    if "q_human" in names:
+        human_means, _ = human.actor.apply_fn({"params": human.actor.params}, observations)
+        out["q_human"] = q(jnp.tanh(human_means))
+    if "action_diff" in names:
+        out["action_diff"] = jnp.linalg.norm(policy_actions - expert_actions, axis=-1)
+    return out
+
+
+def compute_signals(bundle, observations, policy_actions, names: tuple[str, ...] = SIGNALS, chunk: int = 4096) -> dict[str, np.ndarray]:
+    """``names`` for a batch of states and the learner's actions there, as float64 arrays.
+
+    A NaN policy action (not recorded, e.g. in imported HDF5) gives NaN for the
+    signals that depend on it, ``q_policy`` and ``action_diff``.
+    """
+    unknown = sorted(set(names) - set(SIGNALS))
+    if unknown:
+        raise ValueError(f"unknown signal(s) {unknown}; expected some of {list(SIGNALS)}")
+    names = tuple(n for n in SIGNALS if n in names)
+    observations = np.asarray(observations, dtype=np.float32)
+    policy_actions = np.asarray(policy_actions, dtype=np.float32)
+    missing = np.isnan(policy_actions).any(axis=-1)
+    parts = []
+    for start in range(0, len(observations), chunk):
+        stop = start + chunk
+        actions = np.nan_to_num(policy_actions[start:stop])
+        parts.append(_signals(bundle.star, bundle.human, observations[start:stop], actions, names, bundle.v_samples))
+    out = {name: np.concatenate([np.asarray(p[name], dtype=np.float64) for p in parts]) for name in names}
+    for name in ("q_policy", "action_diff"):
+        if name in out:
+            out[name][missing] = np.nan
+    return out
+
+
+def signal_step(bundle, observation, policy_action, names: tuple[str, ...]) -> dict[str, float]:
+    """The signals of one state (the training loop's per-step call)."""
+    names = tuple(n for n in SIGNALS if n in names)
+    out = _signals(
+        bundle.star, bundle.human, np.asarray(observation, np.float32)[None], np.asarray(policy_action, np.float32)[None],
+        names, bundle.v_samples,
+    )
+    return {name: float(value[0]) for name, value in out.items()}
