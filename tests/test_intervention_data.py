@@ -84,7 +84,6 @@ SCHEMA_ERRORS = [
     ("missing column", lambda df: df.drop(columns=["learner_step"]), "learner_step", "missing"),
     ("extra column", lambda df: df.assign(notes="x"), "notes", "not in the schema"),
     ("empty table", lambda df: df.iloc[:0], None, "no rows"),
-    ("non-string task", lambda df: df.assign(task=5), "task", "expected a non-empty string, row 0 has 5"),
     ("empty participant", lambda df: set_cell(df, 2, "participant", ""), "participant",
      "expected a non-empty string, row 2 has nan"),  # CSV reads an empty cell as NaN
     ("non-integer episode", lambda df: set_cell(df, 1, "episode", "x"), "episode", "expected integers, found dtype "),
@@ -146,6 +145,26 @@ def test_schema_errors_name_the_caller_s_where_for_an_in_memory_table():
     df.loc[0, "episode"] = 0.5
     with pytest.raises(InterventionDataError, match=r"^live session 3: column 'episode': expected integers, found fractional"):
         validate_interventions(df, "live session 3")
+
+
+def test_a_non_string_task_in_parquet_is_refused(tmp_path):
+    path = tmp_path / "bad.parquet"
+    make_table().assign(task=5).to_parquet(path)
+    with pytest.raises(InterventionDataError, match=re.escape(f"{path}: column 'task': expected a non-empty string, row 0 has 5")):
+        read_interventions(path)
+
+
+def test_numeric_participant_ids_in_csv_are_read_as_names(tmp_path):
+    path = tmp_path / "ids.csv"
+    write_csv(make_table().assign(participant="7"), path)
+    assert set(read_interventions(path)["participant"]) == {"7"}
+
+
+def test_a_bad_cell_among_true_false_words_is_the_one_named(tmp_path):
+    path = tmp_path / "bad.csv"
+    write_csv(set_cell(make_table().assign(intervening=False), 3, "intervening", "maybe"), path)
+    with pytest.raises(InterventionDataError, match=re.escape("column 'intervening': expected true/false (or 0/1), found 'maybe'")):
+        read_interventions(path)
 
 
 def test_a_vector_column_of_floats_in_parquet_is_refused(tmp_path):

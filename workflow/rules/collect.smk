@@ -17,7 +17,7 @@ rule collect_interventions:
     wildcard_constraints:
         participant="[A-Za-z0-9_.-]+",
     params:
-        expert_dir=f"{RESULTS}/experts/{{task}}",
+        expert_dir=lambda wildcards, input: os.path.dirname(input.expert),
         device=COLLECT.get("device", "keyboard"),
         episodes=COLLECT.get("episodes", 5),
     log:

@@ -87,6 +87,14 @@ class ExpertBundle:
         """The environment the experts were trained in (task, action mode, horizon)."""
         return self.loader.env
 
+    @property
+    def action_dim(self) -> int:
+        return ACTION_DIMS[self.env.action_mode]
+
+    @property
+    def discount(self) -> float:
+        return self.loader.experts.sac.discount
+
     def stages(self) -> list[dict]:
         """Checkpoints along the expert's learning curve: step, eval_success_rate, checkpoint (relative path).
 

@@ -13,11 +13,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
+from .common import footnote, save_figure
 
 REQUIRED_COLUMNS = ("step", "success_rate")
 CALIBRATION_COLUMNS = ("q_bias", "q_abs_error")
@@ -86,12 +85,6 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
                 cal.set_ylabel("Q(s,pi(s)) - observed return")
         axes[-1][column].set_xlabel("env steps")
     fig.suptitle("RLPD experts (shaded: the 50-70 % band for pi_h)", fontsize=9)
-    fig.text(0.01, 0.01, f"scale: {scale}; data: RLPD training from scripted demonstrations", fontsize=7, color="grey")
+    footnote(fig, f"scale: {scale}; data: RLPD training from scripted demonstrations")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    out_stem = Path(out_stem)
-    out_stem.parent.mkdir(parents=True, exist_ok=True)
-    written = [out_stem.with_suffix(".pdf"), out_stem.with_suffix(".png")]
-    fig.savefig(written[0], metadata={"CreationDate": None})
-    fig.savefig(written[1], dpi=150)
-    plt.close(fig)
-    return written
+    return save_figure(fig, out_stem)

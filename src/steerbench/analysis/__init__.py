@@ -1,0 +1,1 @@
+"""Analyses of intervention data: onset prediction metrics, the progress score."""

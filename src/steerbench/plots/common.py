@@ -1,0 +1,27 @@
+"""What every figure shares: the headless backend and byte-stable PDF + PNG output."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from ..fileio import atomic_write_with  # noqa: E402
+
+
+def save_figure(fig, out_stem: str | Path) -> list[Path]:
+    """Write ``<stem>.pdf`` (no creation date, so reruns are byte-identical) and ``<stem>.png``; close ``fig``."""
+    out_stem = Path(out_stem)
+    written = [out_stem.with_suffix(".pdf"), out_stem.with_suffix(".png")]
+    atomic_write_with(written[0], lambda tmp: fig.savefig(tmp, format="pdf", metadata={"CreationDate": None}))
+    atomic_write_with(written[1], lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    plt.close(fig)
+    return written
+
+
+def footnote(fig, text: str) -> None:
+    """The scale and data provenance line every figure carries."""
+    fig.text(0.01, 0.01, text, fontsize=7, color="grey")

@@ -1,0 +1,108 @@
+"""Figures 2 and 4: how good takeovers are, and when they come, on intervention data.
+
+Both read the *signals* tables only (one row per logged step with V*, from
+``steerbench human-signals``), so they re-render in seconds.
+
+- Fig. 2: the distribution of the progress score over takeover segments
+  (:mod:`steerbench.analysis.progress`), median and mean printed on it, the
+  optimal value 1 marked.
+- Fig. 4: V*(s_t) along example episodes with takeovers shaded and their
+  onsets marked, Can and Square where they exist (as in the paper), else the
+  tasks there are.  The examples are the episodes with the most takeovers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+
+from ..analysis.progress import segment_progress
+from ..data.interventions import EPISODE_KEY, runs_of_true
+from .common import footnote, save_figure
+
+TASK_ORDER = ("lift", "can", "square")
+FIG4_PREFERRED = ("can", "square")
+
+
+def read_signals(paths: dict[str, str | Path]) -> pd.DataFrame:
+    frames = []
+    for task, path in paths.items():
+        table = pd.read_parquet(path)
+        for column in ("v_star", "intervening", "t", "discount"):
+            if column not in table.columns:
+                raise ValueError(f"{path}: missing column {column!r}; expected a signals table (steerbench human-signals)")
+        if set(table["task"]) != {task}:
+            raise ValueError(f"{path}: expected rows of task {task!r}, found {sorted(set(table['task']))}")
+        frames.append(table)
+    return pd.concat(frames, ignore_index=True)
+
+
+def provenance(signals: pd.DataFrame) -> str:
+    return ", ".join(sorted(set(signals["source"])))
+
+
+def plot_fig2(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str) -> list[Path]:
+    segments = segment_progress(signals)
+    if segments.empty:
+        raise ValueError("fig2: the intervention data contain no takeover segment")
+    median, mean = float(segments["progress"].median()), float(segments["progress"].mean())
+    low, high = np.quantile(segments["progress"], [0.02, 0.98])
+    low, high = min(low, -1.0), max(high, 1.5)
+    shown = segments[(segments["progress"] >= low) & (segments["progress"] <= high)]
+    fig, ax = plt.subplots(figsize=(5.5, 3.4))
+    order = [t for t in TASK_ORDER if t in set(shown["task"])]
+    sns.histplot(shown, x="progress", hue="task", hue_order=order, multiple="stack", bins=40, ax=ax, edgecolor="white", linewidth=0.3)
+    for value, label, style in ((median, "median", "-"), (mean, "mean", "--"), (1.0, "optimal", ":")):
+        ax.axvline(value, color="black", ls=style, lw=1)
+    ax.text(0.02, 0.95, f"median {median:.3f}\nmean {mean:.3f}\noptimal 1\n{len(segments)} takeovers",
+            transform=ax.transAxes, va="top", fontsize=8)
+    ax.set_xlabel(r"progress $\frac{1}{k}\log_\gamma(V^*(s_t)/V^*(s_{t+k}))$ over a takeover (higher is better)")
+    ax.set_ylabel("takeover segments")
+    outside = len(segments) - len(shown)
+    footnote(fig, f"scale: {scale}; data: {provenance(signals)}; V* from {experts}"
+             + (f"; {outside} segments outside the axis" if outside else ""))
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return save_figure(fig, out_stem)
+
+
+def example_episodes(signals: pd.DataFrame, task: str, count: int) -> list[tuple]:
+    """The ``count`` episodes of ``task`` with the most takeovers (earliest first among equals)."""
+    rows = signals[signals["task"] == task]
+    onsets = rows.groupby(EPISODE_KEY, sort=True)["intervening"].apply(lambda s: len(runs_of_true(s.to_numpy())[0]))
+    ranked = onsets.sort_values(ascending=False, kind="stable")
+    return list(ranked.index[:count])
+
+
+def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str, examples: int = 3) -> list[Path]:
+    available = [t for t in TASK_ORDER if t in set(signals["task"])]
+    tasks = [t for t in FIG4_PREFERRED if t in available] or available
+    fig, axes = plt.subplots(examples, len(tasks), figsize=(4.2 * len(tasks), 1.8 * examples), squeeze=False, sharey=True)
+    for column, task in enumerate(tasks):
+        episodes = example_episodes(signals, task, examples)
+        for row in range(examples):
+            ax = axes[row][column]
+            if row >= len(episodes):
+                ax.axis("off")
+                continue
+            key = episodes[row]
+            episode = signals.set_index(EPISODE_KEY).loc[key].sort_values("t")
+            t, v, flags = episode["t"].to_numpy(), episode["v_star"].to_numpy(), episode["intervening"].to_numpy()
+            ax.plot(t, v, color="C0", lw=1.2)
+            starts, lengths = runs_of_true(flags)
+            for start, length in zip(starts, lengths):
+                ax.axvspan(t[start], t[min(start + length, len(t) - 1)], color="C3", alpha=0.15, lw=0)
+                ax.axvline(t[start], color="C3", lw=1)
+            success = "success" if bool(episode["episode_success"].iloc[0]) else "failure"
+            ax.set_title(f"{task}, {key[1]} episode {key[2]} (learner step {int(episode['learner_step'].iloc[0])}, {success})", fontsize=7)
+            if column == 0:
+                ax.set_ylabel("V*(s_t)")
+            if row == examples - 1:
+                ax.set_xlabel("t (steps)")
+    fig.suptitle("V* along episodes; red lines: takeover onsets, shaded: takeovers", fontsize=9)
+    footnote(fig, f"scale: {scale}; data: {provenance(signals)}; V* from {experts}")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return save_figure(fig, out_stem)
