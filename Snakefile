@@ -21,10 +21,14 @@ wildcard_constraints:
 
 include: "workflow/rules/demos.smk"
 include: "workflow/rules/experts.smk"
+include: "workflow/rules/humans.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/collect.smk"
 
 
 rule all:
     input:
         demo_files(),
         expert_files(),
+        human_figure_files(),
     default_target: True

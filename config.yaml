@@ -85,6 +85,64 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
                          # of the actor's minibatch) added to the actor loss; 0: RLPD as published
     bc_decay_steps: 0    # actor updates over which that weight decays linearly to 0 (0: it stays constant)
 
+humans:                  # when and how people take over: intervention data, gating models, fitting (Section 4)
+  tasks: null            # tasks whose intervention data are analysed (Table 1, Fig. 2, Fig. 4); null: every task in `tasks`
+  data:                  # the intervention data the analyses read
+    source: panel        # panel: the synthetic human panel (the embedded default; the paper's human data are not released);
+                         # file: the per-task files below
+    files:               # per task: our Parquet/CSV schema (README, "Intervention data") or a robomimic/Sirius HITL HDF5
+      lift: null
+      can: null
+      square: null
+    participant: null    # participant label for the rows of an imported HDF5 (null: "imported")
+  recompute_data: false  # false: where the repository ships the signals tables (shipped/<scale>/humans/), use them
+  gates:                 # each gating model's parameters before fitting; runs use the fitted ones (humans/fitted.json)
+    stagnation: {k: 9, delta: -0.158, alpha: 0.599, beta: 0.0}  # the paper's fit (Table 4); beta is not given there
+    perfect_expert: {k: 9, delta: -0.158, alpha: 0.599, beta: 0.0}  # stagnation timing, pi* correcting
+    q_value: {threshold: 0.1, flip: 0.0}           # Q*(s,pi*(s)) - Q*(s,a_pi) > threshold (RLIF)
+    action_diff: {threshold: 0.5, alpha: 1.0, beta: 0.0}  # ||a_pi - pi*(s)|| > threshold
+    random: {rate: 0.02}                           # per-step takeover probability
+    boltzmann: {cost: 0.05, temperature: 0.02}     # sigmoid((Q*(s,pi*(s)) - Q*(s,a_pi) - cost) / temperature)
+    probit: {c: 0.05, sigma: 0.05}                 # Phi((Q*(s,pi_h(s)) - Q*(s,a_pi) - c) / sigma)
+  action_noise: 0.0      # std of Gaussian noise on a simulated human's corrective actions
+  panel:                 # the synthetic panel (src/steerbench/humans/panel.py): simulated participants, not people
+    participants: 4      # the paper's study had four
+    seed: 0              # draws each participant's traits and seeds their episodes
+    stages: 6            # learning stages (expert checkpoints, spread over the curve) each participant supervises
+    episodes_per_stage: 3
+    fixed_init: true     # fixed initial poses, as in the study
+    max_steps: null      # cap on episode length; null: the task's horizon
+    operator: pi_h       # the corrective policy behind the simulated SpaceMouse: pi_h or pi_star
+    stochastic_learner: true  # the supervised learner samples its actions, as while training
+    population:          # each trait drawn uniformly from [low, high] per participant
+      reaction_delay: [2, 6]          # steps between seeing and acting
+      perception_noise: [0.01, 0.05]  # std of the noise on perceived progress (0-1 scale)
+      perception_smoothing: [0.3, 0.8]  # weight of the newest glimpse (1: no lag)
+      patience: [8, 25]               # steps without visible improvement before taking over
+      min_improvement: [0.01, 0.03]   # gain that counts as improvement
+      drop_tolerance: [0.06, 0.15]    # a perceived drop this large triggers a takeover at once
+      lapse_rate: [0.0, 0.03]         # per-step probability of looking away
+      lapse_steps: [5, 15]            # length of a lapse
+      hold_min: [4, 10]               # shortest correction, steps
+      hold_max: [20, 45]              # longest correction, steps
+      handback_gain: [0.08, 0.25]     # perceived progress a correction must add before handing back
+      operator_noise: [0.05, 0.2]     # std of the hand's noise, action units
+      saturation: [0.6, 1.0]          # per-axis limit of the device
+      device_smoothing: [0.2, 0.6]    # weight of the previous command (inertia)
+      style_prob: [0.0, 0.5]          # chance per takeover of steering to its own solution (Section 4.3)
+      style_offset: [0.2, 0.5]        # how hard, action units
+  fit:                   # fitting the gates to the data (Table 1, Appendix B.2.3)
+    onset_tolerance: 5   # steps within which a predicted takeover counts as matching an onset
+    segment_quantile: 0.75  # simulated takeovers draw lengths from the bottom 75 % of the observed ones (B.2.2)
+    gates: [stagnation, q_value, action_diff, random, boltzmann, probit]
+    grids: {}            # {gate: {shape parameter: [values]}} to replace a gate's default grid (see its module)
+  collect:               # live collection from a person (rule collect_interventions; not in `all`)
+    device: keyboard     # keyboard | spacemouse (robosuite's drivers: pynput; spacemouse also hidapi)
+    episodes: 5          # episodes per participant; initial poses are fixed (the paper's protocol)
+
+figures:
+  scale: lite            # the reproduction under figures/: the scale whose results ship with the repository
+
 scales:
   smoke:
     demos:
@@ -99,6 +157,8 @@ scales:
       log_every: 100
       replay_capacity: 10000
       sac: {hidden_dims: [64, 64], batch_size: 32, utd_ratio: 1, num_qs: 2}
+    humans:
+      panel: {participants: 2, stages: 2, episodes_per_stage: 1, max_steps: 40}
   lite:                  # the recipe chosen by experiment (docs/expert_recipes.md); experts ship in experts/lite/
     env:
       action_mode: {lift: position, can: position, square: osc_pose}  # Square must turn the nut: 7-D
@@ -115,6 +175,8 @@ scales:
         lift: {rise_eval_every: 250, rise_from: 0.05}  # Lift goes from 0 to 90 % within 2.5k steps
         can: {bc_warmstart_steps: 2000}
         square: {bc_warmstart_steps: 2000}
+    humans:
+      tasks: [lift, can]   # the tasks with a lite expert (Square's did not learn: docs/expert_recipes.md)
   paper:
     demos:
       n_episodes: 25

@@ -279,6 +279,135 @@ def _print_intervention_summary(path: str, table) -> None:
               f"success {row.episode_success:.0%} ({row.source})")
 
 
+# -- humans: the synthetic panel, signals, fitting and the Section 4 figures ---------------
+
+
+def _block(text: str | None, cls: type, where: str):
+    """A config dataclass from a ``--settings`` JSON block (its defaults when none is given)."""
+    from .config import dataclass_from_mapping
+
+    return dataclass_from_mapping(cls, parse_settings(text) if text else {}, where)
+
+
+def _task_paths(pairs: list[str], flag: str) -> dict[str, str]:
+    """``TASK=path`` arguments as a mapping, refusing anything else by name."""
+    paths = {}
+    for pair in pairs:
+        task, sep, path = pair.partition("=")
+        if not sep or task not in TASKS or not path:
+            raise ConfigError(f"{flag}: expected TASK=path with TASK one of {sorted(TASKS)}, got {pair!r}")
+        paths[task] = path
+    return paths
+
+
+def _load_bundle(expert_dir: str, task: str):
+    from .experts.bundle import ExpertBundle
+
+    bundle = ExpertBundle.load(expert_dir)
+    if bundle.task != task:
+        raise ConfigError(f"--expert-dir {expert_dir} is a {bundle.task!r} expert but --task is {task!r}")
+    return bundle
+
+
+def cmd_panel(args: argparse.Namespace) -> int:
+    """The synthetic panel supervises the expert run's learning stages; its log in the intervention schema."""
+    from .data.interventions import summary, write_interventions
+    from .humans.panel import PanelConfig, run_panel
+
+    from .config import dataclass_from_mapping
+
+    if args.settings is not None:
+        block = parse_settings(args.settings)
+    else:
+        block = resolve_scale(load_config_file(args.config), args.scale).get("humans", {}).get("panel", {})
+    config = dataclass_from_mapping(PanelConfig, block, "humans.panel")
+    table = write_interventions(run_panel(_load_bundle(args.expert_dir, args.task), config), args.out)
+    _print_intervention_summary(args.out, table)
+    return 0
+
+
+def cmd_human_signals(args: argparse.Namespace) -> int:
+    """V*, Q* and the other gate signals at every logged step of one task's intervention data."""
+    from .data.hitl_import import load_interventions_source
+    from .fileio import atomic_write_with
+    from .humans.fitting import signals_table
+
+    interventions = load_interventions_source(args.data, task=args.task, participant=args.participant)
+    bundle = _load_bundle(args.expert_dir, args.task)
+    table = signals_table(interventions, bundle, bundle.discount)
+    star = bundle.selection["pi_star"]
+    table["expert"] = f"{args.expert_dir} (pi* step {star['step']}, {star.get('test_success_rate', float('nan')):.0%} on test seeds)"
+    atomic_write_with(args.out, lambda tmp: table.to_parquet(tmp, index=False))
+    print(f"wrote {args.out}: {len(table)} steps of {args.task}, V* mean {table['v_star'].mean():.3f}", flush=True)
+    return 0
+
+
+def _read_signal_tables(pairs: list[str]):
+    from .plots.human_analyses import read_signals
+
+    paths = _task_paths(pairs, "--signals")
+    return {task: read_signals({task: path}) for task, path in paths.items()}
+
+
+def _data_caption(tables: dict, scale: str) -> str:
+    import pandas as pd
+
+    signals = pd.concat(tables.values(), ignore_index=True)
+    sources = ", ".join(sorted(set(signals["source"])))
+    experts = "; ".join(f"{task}: {t['expert'].iloc[0]}" for task, t in tables.items() if "expert" in t)
+    return f"scale: {scale}; data: {sources}; experts: {experts}"
+
+
+def cmd_fit_humans(args: argparse.Namespace) -> int:
+    """Fit every gate to the intervention data (leave-one-task-out), write fitted.json and Table 1."""
+    from .fileio import atomic_write_text, atomic_write_with
+    from .humans.fitting import FitConfig, fit_all, fit_segment_lengths, table1, table1_markdown
+    from .provenance import provenance
+
+    import pandas as pd
+
+    config = _block(args.settings, FitConfig, "humans.fit")
+    tables = _read_signal_tables(args.signals)
+    fit = fit_all(tables, config)
+    lengths = fit_segment_lengths(pd.concat(tables.values(), ignore_index=True), config.segment_quantile)
+    caption = _data_caption(tables, args.scale)
+    fit.update(
+        onset_tolerance=config.onset_tolerance,
+        segment_lengths={"quantile": config.segment_quantile, "lengths": list(lengths.lengths)},
+        data=caption,
+        provenance=provenance(),
+    )
+    if args.out_fit:
+        atomic_write_text(args.out_fit, json.dumps(fit, indent=2) + "\n")
+    table = table1(fit).assign(scale=args.scale, data=caption)
+    atomic_write_with(args.out_table, lambda tmp: table.to_csv(tmp, index=False))
+    note = (
+        f"Onset prediction ({fit['gates'][config.gates[0]]['evaluation']}, onsets matched within "
+        f"{config.onset_tolerance} steps). precision/recall/F1: the gate as simulated (its fitted firing "
+        "probabilities, in expectation); rule: its deterministic condition alone. Paper: Table 1 of the STEER paper, "
+        f"on real human data. {caption}."
+    )
+    atomic_write_text(Path(args.out_table).with_suffix(".md"), table1_markdown(table, note))
+    print(f"wrote {args.out_table} and {Path(args.out_table).with_suffix('.md')}"
+          + (f" and {args.out_fit}" if args.out_fit else ""), flush=True)
+    return 0
+
+
+def cmd_figure(args: argparse.Namespace) -> int:
+    """Render one of the intervention-data figures (fig2, fig4) from signals tables."""
+    import pandas as pd
+
+    from .plots.human_analyses import plot_fig2, plot_fig4
+
+    tables = _read_signal_tables(args.signals)
+    signals = pd.concat(tables.values(), ignore_index=True)
+    experts = "; ".join(f"{task}: {t['expert'].iloc[0]}" for task, t in tables.items() if "expert" in t)
+    plot = {"fig2": plot_fig2, "fig4": plot_fig4}[args.name]
+    written = plot(signals, Path(args.out).with_suffix(""), args.scale, experts)
+    print("wrote " + " and ".join(str(p) for p in written), flush=True)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="steerbench", description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -353,6 +482,35 @@ def build_parser() -> argparse.ArgumentParser:
     import_hitl.add_argument("--participant", required=True, help="who supervised (for a table: keep their rows)")
     import_hitl.add_argument("--out", required=True, help="Parquet file to write")
     import_hitl.set_defaults(func=cmd_import_interventions)
+
+    panel = commands.add_parser("panel", help="the synthetic human panel supervises an expert's learning stages")
+    _add_settings_arguments(panel)
+    panel.add_argument("--expert-dir", required=True, help="the task's expert (results/<scale>/experts/<task>)")
+    panel.add_argument("--out", required=True, help="Parquet file to write (intervention schema)")
+    panel.set_defaults(func=cmd_panel)
+
+    signals = commands.add_parser("human-signals", help="V*, Q* and gate signals at every step of intervention data")
+    signals.add_argument("--data", required=True, help="intervention data: Parquet, CSV, or HITL HDF5")
+    signals.add_argument("--task", required=True, choices=sorted(TASKS))
+    signals.add_argument("--participant", help="participant label for an HDF5 import (or a filter for a table)")
+    signals.add_argument("--expert-dir", required=True)
+    signals.add_argument("--out", required=True, help="Parquet signals table to write")
+    signals.set_defaults(func=cmd_human_signals)
+
+    fit = commands.add_parser("fit-humans", help="fit the gating models (leave-one-task-out) and write Table 1")
+    fit.add_argument("--signals", nargs="+", required=True, help="TASK=path/to/signals.parquet")
+    fit.add_argument("--settings", help="the humans.fit block as JSON (default: its defaults)")
+    fit.add_argument("--out-table", required=True, help="table1.csv to write (table1.md beside it)")
+    fit.add_argument("--out-fit", help="fitted.json to write: parameters and takeover lengths for later runs")
+    fit.add_argument("--scale", required=True)
+    fit.set_defaults(func=cmd_fit_humans)
+
+    figure = commands.add_parser("figure", help="render an intervention-data figure from signals tables")
+    figure.add_argument("name", choices=["fig2", "fig4"])
+    figure.add_argument("--signals", nargs="+", required=True, help="TASK=path/to/signals.parquet")
+    figure.add_argument("--out", required=True, help="output path; the .pdf and .png beside it are written")
+    figure.add_argument("--scale", required=True)
+    figure.set_defaults(func=cmd_figure)
     return parser
 
 

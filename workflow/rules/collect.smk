@@ -6,7 +6,7 @@
 # and humans.collect.episodes (default 5).
 
 
-COLLECT = CFG.get("humans", {}).get("collect", {})  # absent until config.yaml has the block
+COLLECT = HUMANS["collect"]
 
 
 rule collect_interventions:
@@ -18,8 +18,8 @@ rule collect_interventions:
         participant="[A-Za-z0-9_.-]+",
     params:
         expert_dir=lambda wildcards, input: os.path.dirname(input.expert),
-        device=COLLECT.get("device", "keyboard"),
-        episodes=COLLECT.get("episodes", 5),
+        device=COLLECT["device"],
+        episodes=COLLECT["episodes"],
     log:
         f"{RESULTS}/logs/humans/collected/{{task}}/{{participant}}.log",
     conda:

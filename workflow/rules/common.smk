@@ -100,3 +100,86 @@ def expert_files():
 def expert_eval_arguments(wildcards):
     """TASK=path pairs for `steerbench plot-experts`."""
     return " ".join(f"{task}={RESULTS}/experts/{task}/eval.csv" for task in TASKS)
+
+
+# -- humans: intervention data, signals, fitting -----------------------------------
+
+HUMANS = CFG["humans"]
+HUMAN_TASKS = HUMANS["tasks"] or TASKS
+REPRO = config["figures"]["scale"]  # the scale of the reproduction under figures/
+
+
+def resolved_config(scale):
+    # The same merge as CFG, for another scale (the reproduction's).
+    return _deep_merge({k: v for k, v in config.items() if k != "scales"}, config["scales"][scale])
+
+
+def human_data_file(wildcards):
+    """The intervention data one task's analyses read: the synthetic panel's log or the configured file."""
+    if HUMANS["data"]["source"] == "panel":
+        return f"{RESULTS}/humans/panel/{wildcards.task}.parquet"
+    path = HUMANS["data"]["files"].get(wildcards.task)
+    if not path:
+        raise ValueError(
+            f"config.yaml humans.data.files.{wildcards.task}: humans.data.source is 'file', "
+            f"so a Parquet, CSV or HITL HDF5 file is required for {wildcards.task}"
+        )
+    return path
+
+
+def human_participant_argument(wildcards):
+    participant = HUMANS["data"]["participant"]
+    return f"--participant {participant}" if participant and HUMANS["data"]["source"] == "file" else ""
+
+
+def shipped_signals(scale, task):
+    """The repository's signals table for this scale and task (shipped/<scale>/humans/signals/), if any."""
+    path = f"shipped/{scale}/humans/signals/{task}.parquet"
+    return path if os.path.isfile(path) else None
+
+
+def signals_file(task):
+    """One task's signals table at this scale: the shipped one (panel data, unless recomputing), else the DAG's."""
+    shipped = shipped_signals(SCALE, task)
+    if shipped and HUMANS["data"]["source"] == "panel" and not HUMANS["recompute_data"]:
+        return shipped
+    return f"{RESULTS}/humans/signals/{task}.parquet"
+
+
+def signals_files():
+    return [signals_file(task) for task in HUMAN_TASKS]
+
+
+def signals_arguments(wildcards=None):
+    """TASK=path pairs for `steerbench fit-humans` and `steerbench figure`."""
+    return " ".join(f"{task}={signals_file(task)}" for task in HUMAN_TASKS)
+
+
+def reproduction_signals(wildcards=None):
+    """The reproduction's signals tables: shipped at figures.scale, or this run's when that is the scale it runs."""
+    tasks = resolved_config(REPRO)["humans"]["tasks"] or resolved_config(REPRO)["tasks"]
+    paths = {}
+    for task in tasks:
+        shipped = shipped_signals(REPRO, task)
+        if shipped:
+            paths[task] = shipped
+        elif REPRO == SCALE:
+            paths[task] = signals_file(task)
+        else:
+            raise ValueError(
+                f"figures/ is the {REPRO} reproduction, but shipped/{REPRO}/humans/signals/{task}.parquet is missing; "
+                f"recompute it with: snakemake --cores 2 figures/table1.csv --config scale={REPRO}"
+            )
+    return paths
+
+
+def reproduction_signal_arguments(wildcards=None):
+    return " ".join(f"{task}={path}" for task, path in reproduction_signals().items())
+
+
+def fit_settings_json(scale):
+    return json.dumps(resolved_config(scale)["humans"]["fit"])
+
+
+def human_figure_files():
+    return [f"{RESULTS}/figures/table1.csv", f"{RESULTS}/figures/fig2.pdf", f"{RESULTS}/figures/fig4.pdf"]

@@ -6,7 +6,7 @@ description: >
   typo fails before any job runs.
 type: object
 additionalProperties: false
-required: [scale, tasks, retrain_experts, expert_threads, env, demos, experts, scales]
+required: [scale, tasks, retrain_experts, expert_threads, env, demos, experts, humans, figures, scales]
 
 $defs:
   task_name:
@@ -135,6 +135,103 @@ $defs:
       - {$ref: "#/$defs/experts"}
       - not: {required: [total_steps]}
       - not: {required: [by_task]}
+  humans:
+    type: object
+    additionalProperties: false
+    properties:
+      tasks:
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/tasks"}
+      data:
+        type: object
+        additionalProperties: false
+        properties:
+          source: {type: string, enum: [panel, file]}
+          files:
+            type: object
+            additionalProperties: false
+            properties:
+              lift: {type: [string, "null"]}
+              can: {type: [string, "null"]}
+              square: {type: [string, "null"]}
+          participant: {type: [string, "null"]}
+      recompute_data: {type: boolean}
+      gates:
+        type: object
+        additionalProperties: false
+        properties:
+          stagnation: {$ref: "#/$defs/stagnation_gate"}
+          perfect_expert: {$ref: "#/$defs/stagnation_gate"}
+          q_value:
+            type: object
+            additionalProperties: false
+            properties:
+              threshold: {type: number}
+              flip: {type: number, minimum: 0, maximum: 1}
+          action_diff:
+            type: object
+            additionalProperties: false
+            properties:
+              threshold: {type: number, minimum: 0}
+              alpha: {type: number, minimum: 0, maximum: 1}
+              beta: {type: number, minimum: 0, maximum: 1}
+          random:
+            type: object
+            additionalProperties: false
+            properties:
+              rate: {type: number, minimum: 0, maximum: 1}
+          boltzmann:
+            type: object
+            additionalProperties: false
+            properties:
+              cost: {type: number}
+              temperature: {type: number, exclusiveMinimum: 0}
+          probit:
+            type: object
+            additionalProperties: false
+            properties:
+              c: {type: number}
+              sigma: {type: number, exclusiveMinimum: 0}
+      action_noise: {type: number, minimum: 0}
+      panel:
+        type: object
+        additionalProperties: false
+        properties:
+          participants: {type: integer, minimum: 1}
+          seed: {type: integer, minimum: 0}
+          stages: {type: [integer, "null"], minimum: 1}
+          episodes_per_stage: {type: integer, minimum: 1}
+          fixed_init: {type: boolean}
+          max_steps: {type: [integer, "null"], minimum: 1}
+          operator: {type: string, enum: [pi_h, pi_star]}
+          stochastic_learner: {type: boolean}
+          population:
+            type: object
+            description: trait -> [low, high]; the traits are the fields of humans.panel.Participant
+            additionalProperties: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+      fit:
+        type: object
+        additionalProperties: false
+        properties:
+          onset_tolerance: {type: integer, minimum: 0}
+          segment_quantile: {type: number, exclusiveMinimum: 0, maximum: 1}
+          gates: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
+          grids: {type: object}
+      collect:
+        type: object
+        additionalProperties: false
+        properties:
+          device: {type: string, enum: [keyboard, spacemouse]}
+          episodes: {type: integer, minimum: 1}
+  stagnation_gate:
+    type: object
+    additionalProperties: false
+    properties:
+      k: {type: integer, minimum: 1}
+      delta: {type: number}
+      alpha: {type: number, minimum: 0, maximum: 1}
+      beta: {type: number, minimum: 0, maximum: 1}
   overrides:
     type: object
     additionalProperties: false
@@ -145,6 +242,7 @@ $defs:
       env: {$ref: "#/$defs/env"}
       demos: {$ref: "#/$defs/demos"}
       experts: {$ref: "#/$defs/experts"}
+      humans: {$ref: "#/$defs/humans"}
 
 properties:
   scale:
@@ -170,6 +268,16 @@ properties:
       - {$ref: "#/$defs/experts"}
       - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
                    rise_eval_every, rise_from, test_episodes, test_seed, replay_capacity, bc_warmstart_steps, bc_lr, critic_warmup_steps, log_every, seed, sac]
+  humans:
+    allOf:
+      - {$ref: "#/$defs/humans"}
+      - required: [tasks, data, recompute_data, gates, action_noise, panel, fit, collect]
+  figures:
+    type: object
+    additionalProperties: false
+    required: [scale]
+    properties:
+      scale: {type: string, enum: [smoke, lite, paper]}
   scales:
     type: object
     additionalProperties: false

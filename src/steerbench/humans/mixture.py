@@ -12,7 +12,10 @@ whether or not it is in control, so that its history window is complete.
 :class:`RolloutMixture` routes: the executed action is the supervisor's while
 it intervenes, else the learner's, and every step is reported with the flags
 the intervention dataset and the learning algorithms need (intervening, onset,
-segment id).  The training loop and the live collector both use it as is.
+segment id).  A takeover that begins on the step right after another ended
+continues it: the intervention data cannot tell the two apart (a takeover is a
+run of intervening steps), so neither does the mixture.  The training loop and
+the live collector both use it as is.
 """
 
 from __future__ import annotations

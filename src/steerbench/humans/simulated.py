@@ -46,6 +46,7 @@ class SimulatedHuman:
         self.t = 0
         self.remaining = 0  # steps left in the current takeover segment
         self.last_probability = 0.0
+        self.decisions_made = 0  # gate evaluations this episode (none inside a segment)
 
     def _act(self, observation: np.ndarray) -> np.ndarray:
         action = self.corrective_policy(np.asarray(observation, np.float32)[None])[0]
@@ -70,6 +71,7 @@ class SimulatedHuman:
                 self.remaining -= 1
                 return Decision(True, self._act(observation))
             self.last_probability = self._probability()
+            self.decisions_made += 1
             if self.rng.random() < self.last_probability:
                 self.remaining = self.lengths.sample(self.rng) - 1
                 return Decision(True, self._act(observation))

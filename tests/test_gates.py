@@ -1,0 +1,125 @@
+"""Gating models: decisions on hand-made histories, the registry, parameter recovery by fitting."""
+
+import numpy as np
+import pytest
+
+from humans_helpers import simulate_gate_table
+from steerbench.config import ConfigError
+from steerbench.humans.fitting import FitConfig, Prepared, fit_all, fit_gate
+from steerbench.humans.gates import GATES, make_gate
+from steerbench.humans.gates.base import lagged
+
+
+def history(**signals):
+    n = len(next(iter(signals.values())))
+    return {**{k: np.asarray(v, dtype=float) for k, v in signals.items()}, "t": np.arange(n)}
+
+
+def test_every_design_name_is_registered():
+    assert set(GATES) == {"stagnation", "q_value", "action_diff", "random", "boltzmann", "probit", "perfect_expert"}
+
+
+def test_stagnation_defaults_are_the_paper_fit():
+    gate = make_gate("stagnation")
+    assert (gate.k, gate.delta, gate.alpha) == (9, -0.158, 0.599)
+
+
+def test_lagged_stops_at_the_episode_start():
+    values = np.array([10.0, 11, 12, 13, 20, 21])
+    t = np.array([0, 1, 2, 3, 0, 1])  # a second episode starts at index 4
+    assert lagged(values, t, 2).tolist() == [10, 10, 10, 11, 20, 20]
+
+
+def test_stagnation_fires_alpha_when_value_falls_over_k_steps():
+    gate = make_gate("stagnation", {"k": 3, "delta": -0.1, "alpha": 0.7, "beta": 0.05})
+    sig = history(v_star=[0.5, 0.5, 0.5, 0.35, 0.6, 0.62, 0.64])
+    # progress over 3 steps: 0, 0, 0, -0.15, 0.1, 0.27, 0.29  (first steps compare with s_0)
+    assert gate.condition(sig).tolist() == [False, False, False, True, False, False, False]
+    assert gate.probability(sig).tolist() == [0.05, 0.05, 0.05, 0.7, 0.05, 0.05, 0.05]
+
+
+def test_stagnation_with_positive_delta_fires_on_a_plateau():
+    gate = make_gate("stagnation", {"k": 2, "delta": 0.05, "alpha": 1.0})
+    sig = history(v_star=[0.2, 0.3, 0.4, 0.41, 0.42, 0.5])
+    # progress over 2 steps: 0, 0.1, 0.2, 0.11, 0.02, 0.09
+    assert gate.condition(sig).tolist() == [True, False, False, False, True, False]
+
+
+def test_q_value_gate_thresholds_the_value_gap_and_flips():
+    gate = make_gate("q_value", {"threshold": 0.1, "flip": 0.2})
+    sig = history(q_expert=[0.9, 0.9, 0.5], q_policy=[0.85, 0.7, np.nan])
+    assert gate.condition(sig).tolist() == [False, True, False]  # an unknown policy action never triggers
+    assert gate.probability(sig).tolist() == pytest.approx([0.2, 0.8, 0.2])
+
+
+def test_action_diff_gate_thresholds_the_distance_to_pi_star():
+    gate = make_gate("action_diff", {"threshold": 0.5, "alpha": 0.9, "beta": 0.0})
+    sig = history(action_diff=[0.1, 0.5, 0.51, 2.0])
+    assert gate.probability(sig).tolist() == [0.0, 0.0, 0.9, 0.9]
+
+
+def test_random_gate_ignores_the_robot():
+    gate = make_gate("random", {"rate": 0.03})
+    assert gate.probability(history(v_star=[0.1, 0.9, 0.0])).tolist() == [0.03, 0.03, 0.03]
+
+
+def test_boltzmann_gate_is_a_logit_choice_with_a_cost():
+    gate = make_gate("boltzmann", {"cost": 0.1, "temperature": 0.05})
+    sig = history(q_expert=[0.6, 0.6, 0.6], q_policy=[0.5, 0.4, 0.6])
+    expected = 1 / (1 + np.exp(-(np.array([0.1, 0.2, 0.0]) - 0.1) / 0.05))
+    assert gate.probability(sig) == pytest.approx(expected)
+    assert gate.probability(sig)[0] == pytest.approx(0.5)
+
+
+def test_probit_gate_uses_the_human_action_value():
+    gate = make_gate("probit", {"c": 0.05, "sigma": 0.1})
+    sig = history(q_human=[0.7, 0.6], q_policy=[0.65, 0.7])
+    assert gate.probability(sig)[0] == pytest.approx(0.5)
+    assert gate.probability(sig)[1] == pytest.approx(0.0668, abs=1e-3)  # Phi(-1.5)
+
+
+def test_perfect_expert_is_stagnation_timing_with_pi_star():
+    perfect, stagnation = make_gate("perfect_expert"), make_gate("stagnation")
+    assert perfect.corrective_policy == "pi_star" and stagnation.corrective_policy == "pi_h"
+    sig = history(v_star=np.linspace(1, 0, 20))
+    assert perfect.probability(sig).tolist() == stagnation.probability(sig).tolist()
+
+
+def test_bad_gate_parameters_name_the_config_path():
+    with pytest.raises(ConfigError, match=r"humans\.gates\.stagnation\.k: expected an integer"):
+        make_gate("stagnation", {"k": 1.5})
+    with pytest.raises(ConfigError, match=r"humans\.gates\.stagnation: unknown key\(s\) \['kk'\]"):
+        make_gate("stagnation", {"kk": 3})
+    with pytest.raises(ConfigError, match=r"humans\.gates\.random.*rate: expected a probability"):
+        make_gate("random", {"rate": 2.0})
+    with pytest.raises(ValueError, match=r"unknown gate 'oracle'"):
+        make_gate("oracle")
+
+
+def test_stagnation_parameters_are_recovered_by_fitting():
+    truth = make_gate("stagnation", {"k": 6, "delta": -0.1, "alpha": 0.6, "beta": 0.005})
+    table = simulate_gate_table(truth, episodes=150, seed=1)
+    config = FitConfig(onset_tolerance=0)
+    fitted, _ = fit_gate("stagnation", Prepared.from_table(table, 0), config)
+    step = 0.02  # the default delta grid's spacing
+    assert fitted.k == truth.k
+    assert abs(fitted.delta - truth.delta) <= step + 1e-9
+    assert fitted.alpha == pytest.approx(truth.alpha, abs=0.1)
+    assert fitted.beta == pytest.approx(truth.beta, abs=0.01)
+
+
+def test_the_generating_gate_wins_on_its_own_data():
+    truth = make_gate("stagnation", {"k": 6, "delta": -0.1, "alpha": 0.6, "beta": 0.005})
+    tables = {task: simulate_gate_table(truth, episodes=60, seed=i, task=task) for i, task in enumerate(["lift", "can"])}
+    fit = fit_all(tables, FitConfig(onset_tolerance=2, gates=("stagnation", "random", "q_value")), log=lambda *a, **k: None)
+    f1 = {name: entry["simulated"]["f1"] for name, entry in fit["gates"].items()}
+    assert f1["stagnation"] > f1["random"] and f1["stagnation"] > f1["q_value"]
+    assert [fold["held_out"] for fold in fit["gates"]["stagnation"]["folds"]] == ["can", "lift"]
+    assert fit["gates"]["stagnation"]["evaluation"] == "leave-one-task-out"
+
+
+def test_fit_config_refuses_unknown_gates_and_grids():
+    with pytest.raises(ValueError, match=r"fit\.gates: unknown gate\(s\) \['oracle'\]"):
+        FitConfig(gates=("oracle",))
+    with pytest.raises(ValueError, match=r"fit\.grids\.stagnation: 'alpha' is not a shape parameter"):
+        FitConfig(grids={"stagnation": {"alpha": [0.5]}})

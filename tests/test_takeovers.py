@@ -1,0 +1,145 @@
+"""Takeover lengths, the rollout mixture's routing, and the simulated human as a supervisor."""
+
+import numpy as np
+import pytest
+
+from steerbench.agents.sac import SACAgent, SACConfig
+from steerbench.experts.bundle import ExpertBundle
+from steerbench.humans.gates import make_gate
+from steerbench.humans.mixture import Decision, RolloutMixture
+from steerbench.humans.signals import SIGNALS, compute_signals, signal_step
+from steerbench.humans.simulated import SimulatedHuman
+from steerbench.humans.takeover import SegmentLengths
+
+OBS_DIM, ACT_DIM = 5, 4
+
+
+@pytest.fixture(scope="module")
+def bundle():
+    config = SACConfig(hidden_dims=(16,), num_qs=2)
+    star = SACAgent.create(0, OBS_DIM, ACT_DIM, config)
+    human = SACAgent.create(1, OBS_DIM, ACT_DIM, config)
+    return ExpertBundle(task="lift", star=star, human=human, selection={}, loader=None)
+
+
+class Scripted:
+    """A supervisor that replays a fixed list of decisions."""
+
+    def __init__(self, decisions):
+        self.decisions = decisions
+
+    def reset(self, seed):
+        self.i = 0
+
+    def decide(self, observation, policy_action):
+        decision = self.decisions[self.i]
+        self.i += 1
+        return decision
+
+
+def test_segment_lengths_keep_the_bottom_three_quarters():
+    lengths = SegmentLengths.from_observed([1, 2, 3, 4, 5, 6, 7, 100], quantile=0.75)
+    assert lengths.lengths == (1, 2, 3, 4, 5, 6)
+    rng = np.random.default_rng(0)
+    draws = {lengths.sample(rng) for _ in range(500)}
+    assert draws == {1, 2, 3, 4, 5, 6}
+
+
+def test_segment_lengths_refuse_empty_or_bad_input():
+    with pytest.raises(ValueError, match="no takeover"):
+        SegmentLengths.from_observed([])
+    with pytest.raises(ValueError, match="segment_quantile"):
+        SegmentLengths.from_observed([3], quantile=1.5)
+    with pytest.raises(ValueError, match="at least 1 step"):
+        SegmentLengths((0, 2))
+
+
+def test_the_mixture_routes_and_numbers_segments():
+    human = np.full(2, 0.5, np.float32)
+    decisions = [Decision(False), Decision(True, human), Decision(True, human), Decision(False), Decision(True, human)]
+    mixture = RolloutMixture(Scripted(decisions))
+    mixture.reset(0)
+    steps = [mixture.step(np.zeros(3), np.full(2, -0.25)) for _ in decisions]
+    assert [s.intervening for s in steps] == [False, True, True, False, True]
+    assert [s.onset for s in steps] == [False, True, False, False, True]
+    assert [s.segment for s in steps] == [-1, 0, 0, -1, 1]
+    assert [float(s.executed_action[0]) for s in steps] == [-0.25, 0.5, 0.5, -0.25, 0.5]
+    assert all(float(s.policy_action[0]) == -0.25 for s in steps)  # the learner's proposal is always kept
+    assert mixture.takeovers == 2
+    mixture.reset(1)
+    assert mixture.takeovers == 0
+
+
+def test_the_mixture_refuses_a_human_action_of_the_wrong_shape():
+    mixture = RolloutMixture(Scripted([Decision(True, np.zeros(3))]))
+    mixture.reset(0)
+    with pytest.raises(ValueError, match=r"supervisor's action has shape \(3,\), the learner's \(2,\)"):
+        mixture.step(np.zeros(3), np.zeros(2))
+
+
+def test_an_intervening_decision_needs_an_action():
+    with pytest.raises(ValueError, match="must give its action"):
+        Decision(True)
+
+
+def test_one_step_signals_equal_the_batched_ones(bundle):
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(6, OBS_DIM)).astype(np.float32)
+    actions = rng.uniform(-1, 1, size=(6, ACT_DIM)).astype(np.float32)
+    batch = compute_signals(bundle, obs, actions)
+    one = signal_step(bundle, obs[2], actions[2], SIGNALS)
+    for name in SIGNALS:
+        assert one[name] == pytest.approx(batch[name][2], rel=1e-5, abs=1e-6)
+
+
+def test_unknown_policy_actions_give_nan_action_signals(bundle):
+    obs = np.zeros((2, OBS_DIM), np.float32)
+    actions = np.array([[0.1] * ACT_DIM, [np.nan] * ACT_DIM], np.float32)
+    out = compute_signals(bundle, obs, actions)
+    assert np.isnan(out["q_policy"][1]) and np.isnan(out["action_diff"][1])
+    assert not np.isnan(out["v_star"]).any()
+
+
+def test_simulated_human_holds_a_whole_segment_without_deciding(bundle):
+    human = SimulatedHuman(make_gate("random", {"rate": 1.0}), bundle, SegmentLengths((3,)), seed=0)
+    mixture = RolloutMixture(human)
+    mixture.reset(0)
+    obs = np.zeros(OBS_DIM, np.float32)
+    steps = [mixture.step(obs, np.zeros(ACT_DIM)) for _ in range(7)]
+    assert [s.intervening for s in steps] == [True] * 7
+    # The gate decides again at steps 3 and 6 and fires at once; back-to-back takeovers
+    # are one segment, as in the intervention data (a run of intervening steps).
+    assert human.decisions_made == 3
+    assert [s.onset for s in steps] == [True] + [False] * 6
+    expected = bundle.pi_h(obs[None])[0]
+    assert np.allclose(steps[0].executed_action, expected)
+
+
+def test_simulated_human_never_takes_over_at_rate_zero(bundle):
+    human = SimulatedHuman(make_gate("random", {"rate": 0.0}), bundle, SegmentLengths((3,)))
+    mixture = RolloutMixture(human)
+    mixture.reset(0)
+    assert not any(mixture.step(np.zeros(OBS_DIM), np.zeros(ACT_DIM)).intervening for _ in range(20))
+
+
+def test_perfect_expert_corrects_with_pi_star_and_noise_is_seeded(bundle):
+    obs = np.ones(OBS_DIM, np.float32) * 0.3
+    gate = make_gate("perfect_expert", {"k": 1, "delta": 10.0, "alpha": 1.0})  # always stagnating
+    exact = SimulatedHuman(gate, bundle, SegmentLengths((2,)))
+    exact.reset(0)
+    assert np.allclose(exact.decide(obs, np.zeros(ACT_DIM)).action, bundle.pi_star(obs[None])[0])
+    noisy = [SimulatedHuman(gate, bundle, SegmentLengths((2,)), seed=5, action_noise=0.1) for _ in range(2)]
+    actions = []
+    for h in noisy:
+        h.reset(3)
+        actions.append(h.decide(obs, np.zeros(ACT_DIM)).action)
+    assert np.array_equal(actions[0], actions[1])
+    assert not np.allclose(actions[0], bundle.pi_star(obs[None])[0])
+
+
+def test_stagnation_human_decides_from_its_history_window(bundle):
+    # delta below any possible progress: never fires; above any: always fires once history exists.
+    never = SimulatedHuman(make_gate("stagnation", {"k": 3, "delta": -10.0, "alpha": 1.0}), bundle, SegmentLengths((1,)))
+    never.reset(0)
+    assert not any(never.decide(np.zeros(OBS_DIM), np.zeros(ACT_DIM)).intervening for _ in range(10))
+    assert len(never.history) == 4  # k + 1 states kept

@@ -1,0 +1,63 @@
+# One rule per figure and table.  results/<scale>/figures/ holds this run's;
+# figures/ holds the reproduction at figures.scale (config.yaml), rendered from
+# the tables that ship with the repository (shipped/<scale>/), so it takes
+# seconds from a fresh clone.  A smoke run never writes figures/.
+
+
+rule human_figure:
+    input:
+        signals_files(),
+    output:
+        pdf=f"{RESULTS}/figures/{{name}}.pdf",
+        png=f"{RESULTS}/figures/{{name}}.png",
+    wildcard_constraints:
+        name="fig2|fig4",
+    params:
+        signals=signals_arguments,
+        scale=SCALE,
+    log:
+        f"{RESULTS}/logs/figures/{{name}}.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench figure {wildcards.name} --signals {params.signals} --out {output.pdf} "
+        "--scale {params.scale} > {log} 2>&1"
+
+
+rule table1_reproduction:
+    input:
+        lambda wildcards: list(reproduction_signals().values()),
+    output:
+        table="figures/table1.csv",
+        markdown="figures/table1.md",
+    params:
+        signals=reproduction_signal_arguments,
+        settings=fit_settings_json(REPRO),
+        scale=REPRO,
+    log:
+        f"results/{REPRO}/logs/figures/table1_reproduction.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench fit-humans --signals {params.signals} --settings '{params.settings}' "
+        "--out-table {output.table} --scale {params.scale} > {log} 2>&1"
+
+
+rule human_figure_reproduction:
+    input:
+        lambda wildcards: list(reproduction_signals().values()),
+    output:
+        pdf="figures/{name}.pdf",
+        png="figures/{name}.png",
+    wildcard_constraints:
+        name="fig2|fig4",
+    params:
+        signals=reproduction_signal_arguments,
+        scale=REPRO,
+    log:
+        f"results/{REPRO}/logs/figures/{{name}}_reproduction.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench figure {wildcards.name} --signals {params.signals} --out {output.pdf} "
+        "--scale {params.scale} > {log} 2>&1"

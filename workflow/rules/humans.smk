@@ -1,0 +1,61 @@
+# Human intervention data and the models fitted to it (Section 4 of the paper):
+# the synthetic panel's log (or a configured file), the signals table (V*, Q*
+# and the other gate inputs at every logged step), and the fitted gates with
+# the takeover-length distribution that later runs read (humans/fitted.json).
+
+
+rule panel:
+    input:
+        expert=f"{RESULTS}/experts/{{task}}/selected.json",
+    output:
+        f"{RESULTS}/humans/panel/{{task}}.parquet",
+    params:
+        expert_dir=f"{RESULTS}/experts/{{task}}",
+        settings=json.dumps(HUMANS["panel"]),
+    log:
+        f"{RESULTS}/logs/humans/panel/{{task}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/humans/panel/{{task}}.tsv"
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench panel --task {wildcards.task} --expert-dir {params.expert_dir} "
+        "--settings '{params.settings}' --out {output} > {log} 2>&1"
+
+
+rule human_signals:
+    input:
+        data=human_data_file,
+        expert=f"{RESULTS}/experts/{{task}}/selected.json",
+    output:
+        f"{RESULTS}/humans/signals/{{task}}.parquet",
+    params:
+        expert_dir=f"{RESULTS}/experts/{{task}}",
+        participant=human_participant_argument,
+    log:
+        f"{RESULTS}/logs/humans/signals/{{task}}.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench human-signals --data {input.data} --task {wildcards.task} {params.participant} "
+        "--expert-dir {params.expert_dir} --out {output} > {log} 2>&1"
+
+
+rule fit_humans:
+    input:
+        signals_files(),
+    output:
+        fit=f"{RESULTS}/humans/fitted.json",
+        table=f"{RESULTS}/figures/table1.csv",
+        markdown=f"{RESULTS}/figures/table1.md",
+    params:
+        signals=signals_arguments,
+        settings=fit_settings_json(SCALE),
+        scale=SCALE,
+    log:
+        f"{RESULTS}/logs/humans/fit.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench fit-humans --signals {params.signals} --settings '{params.settings}' "
+        "--out-table {output.table} --out-fit {output.fit} --scale {params.scale} > {log} 2>&1"
