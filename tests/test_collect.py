@@ -86,6 +86,14 @@ def test_grasp_toggles_take_over_and_map_to_plus_one_closed_minus_one_open():
     assert not decisions[4].intervening  # a closed grasp held without moving is not input
 
 
+def test_a_takeover_by_moving_keeps_the_learner_s_gripper_until_the_grasp_changes():
+    holding = np.array([0.0, 0.0, 0.0, 0.8], np.float32)  # the learner is closing on an object
+    script = [move(0.5, 0, 0), move(0.5, 0, 0), {"grasp": 1}, {"grasp": 0}]
+    decisions = run(DeviceSupervisor(ScriptedDevice(script), release_steps=1), 4, policy_action=holding)
+    # kept closed while moving, then the device's grasp state: closed (toggled on), open (toggled off)
+    assert [float(d.action[3]) for d in decisions] == [1.0, 1.0, 1.0, -1.0]
+
+
 def test_translation_is_scaled_by_the_gain_and_clipped():
     script = [move(2.0, -3.0, 0.5), move(0.004, -0.002, 0.02)]
     decisions = run(DeviceSupervisor(ScriptedDevice(script), pos_gain=1.0), 1)
@@ -296,8 +304,6 @@ def test_the_rule_plans_the_cli_call_with_default_settings(tmp_path):
     for item in ("Snakefile", "config.yaml"):
         shutil.copy(ROOT / item, tmp_path / item)
     shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
-    with open(tmp_path / "Snakefile", "a") as snakefile:
-        snakefile.write('\ninclude: "workflow/rules/collect.smk"\n')
     env = {"PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin", "HOME": str(tmp_path), "MUJOCO_GL": "disable"}
     target = "results/smoke/humans/collected/lift/P1.parquet"
     result = subprocess.run([sys.executable, "-m", "snakemake", "-n", "-p", target], cwd=tmp_path,

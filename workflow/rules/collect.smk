@@ -17,7 +17,7 @@ rule collect_interventions:
     wildcard_constraints:
         participant="[A-Za-z0-9_.-]+",
     params:
-        expert_dir=lambda wildcards, input: os.path.dirname(input.expert),
+        expert_dir=expert_dir_of,
         device=COLLECT["device"],
         episodes=COLLECT["episodes"],
     log:

@@ -173,6 +173,10 @@ def reproduction_signals(wildcards=None):
     return paths
 
 
+def reproduction_signal_files(wildcards=None):
+    return list(reproduction_signals().values())
+
+
 def reproduction_signal_arguments(wildcards=None):
     return " ".join(f"{task}={path}" for task, path in reproduction_signals().items())
 
@@ -183,3 +187,8 @@ def fit_settings_json(scale):
 
 def human_figure_files():
     return [f"{RESULTS}/figures/table1.csv", f"{RESULTS}/figures/fig2.pdf", f"{RESULTS}/figures/fig4.pdf"]
+
+
+def expert_dir_of(wildcards, input):
+    """The expert folder of a rule whose input `expert` is its selected.json."""
+    return os.path.dirname(input.expert)

@@ -26,7 +26,7 @@ rule human_figure:
 
 rule table1_reproduction:
     input:
-        lambda wildcards: list(reproduction_signals().values()),
+        reproduction_signal_files,
     output:
         table="figures/table1.csv",
         markdown="figures/table1.md",
@@ -45,7 +45,7 @@ rule table1_reproduction:
 
 rule human_figure_reproduction:
     input:
-        lambda wildcards: list(reproduction_signals().values()),
+        reproduction_signal_files,
     output:
         pdf="figures/{name}.pdf",
         png="figures/{name}.png",

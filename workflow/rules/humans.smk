@@ -10,7 +10,7 @@ rule panel:
     output:
         f"{RESULTS}/humans/panel/{{task}}.parquet",
     params:
-        expert_dir=f"{RESULTS}/experts/{{task}}",
+        expert_dir=expert_dir_of,
         settings=json.dumps(HUMANS["panel"]),
     log:
         f"{RESULTS}/logs/humans/panel/{{task}}.log",
@@ -30,7 +30,7 @@ rule human_signals:
     output:
         f"{RESULTS}/humans/signals/{{task}}.parquet",
     params:
-        expert_dir=f"{RESULTS}/experts/{{task}}",
+        expert_dir=expert_dir_of,
         participant=human_participant_argument,
     log:
         f"{RESULTS}/logs/humans/signals/{{task}}.log",

@@ -17,11 +17,11 @@ The person supervises the learner and corrects it by *holding input*:
   from the device's grasp state, +1 closed and -1 open (the convention of the
   environments and the scripted experts, ``envs.scripted.CLOSE = +1``).
 
-The grasp state is the device's own: the keyboard toggles it on each space bar
-press and starts every episode open; the SpaceMouse closes while its left button
-is held.  It is not synchronised with the learner's gripper, so a person who
-takes over while the learner holds an object must keep (or re-close) the grasp
-on the device.
+A takeover begun by moving keeps the learner's gripper as it was (closed on an
+object stays closed) until the person changes the device's grasp state; from
+then on the device's grasp state rules (the keyboard toggles it on each space
+bar press and starts every episode open; the SpaceMouse closes while its left
+button is held).
 
 For the ``osc_pose`` action mode (7-D) the rotation is padded with zeros: the
 study used 4-D position actions, and rotating with a keyboard or a SpaceMouse
@@ -129,6 +129,7 @@ class DeviceSupervisor:
         self._in_control = False
         self._quiet_steps = 0
         self._grasp = False
+        self._kept_gripper: float | None = None  # the learner's gripper, kept until the grasp state changes
 
     def reset(self, seed: int) -> None:
         """A new episode: the learner starts in control, the device restarts (its grasp open, like the robot's)."""
@@ -136,6 +137,7 @@ class DeviceSupervisor:
         self._in_control = False
         self._quiet_steps = 0
         self._grasp = False
+        self._kept_gripper = None
 
     @property
     def in_control(self) -> bool:
@@ -148,6 +150,11 @@ class DeviceSupervisor:
         moved = bool(np.max(np.abs(translation)) > self.dead_zone)
         toggled = grasp != self._grasp
         self._grasp = grasp
+        if (moved or toggled) and not self._in_control:
+            learner_gripper = float(np.asarray(policy_action).reshape(-1)[-1])
+            self._kept_gripper = None if toggled else (GRIPPER_CLOSED if learner_gripper > 0 else GRIPPER_OPEN)
+        if toggled:
+            self._kept_gripper = None
         if moved or toggled:
             self._in_control, self._quiet_steps = True, 0
         elif self._in_control:
@@ -159,6 +166,8 @@ class DeviceSupervisor:
         if not moved:
             translation = np.zeros(3)  # below the dead zone: drift, not a command
         gripper = GRIPPER_CLOSED if grasp else GRIPPER_OPEN
+        if self._kept_gripper is not None:
+            gripper = self._kept_gripper
         study_action = np.concatenate([translation, [gripper]]).astype(np.float32)
         return Decision(True, np.asarray(self.to_env_action(study_action), dtype=np.float32))
 
