@@ -18,40 +18,66 @@ cost of one step is measured by ``benchmarks/gate_cost.py``.
 
 from __future__ import annotations
 
-from functools import partial
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..agents.sac import SACAgent
 
 SIGNALS: tuple[str, ...] = ("v_star", "q_expert", "q_policy", "q_human", "action_diff")
 
 
-@partial(jax.jit, static_argnames=("names", "v_samples"))
-def _signals(star: SACAgent, human: SACAgent, observations, policy_actions, names: tuple[str, ...], v_samples: int):
-    means, log_stds = star.actor.apply_fn({"params": star.actor.params}, observations)
-    expert_actions = jnp.tanh(means)
+class SignalFunction:
+    """The jitted computation of ``names`` for a bundle, built once and called every step.
 
-    def q(actions):
-        return star.q_values(observations, actions).mean(axis=0)
+    It closes over the networks' apply functions and takes only the three
+    parameter trees it needs, so a call flattens a few arrays rather than two
+    whole agents (optimiser states included): that is most of the cost of a
+    one-state call.  The signals come back stacked, in one device-to-host copy.
+    """
 
-    out = {}
-    if "v_star" in names:
-        # Same standard-normal draws for every state, so V*(s) depends on s alone.
-        noise = jax.random.normal(jax.random.PRNGKey(0), (v_samples, means.shape[-1]))
-        out["v_star"] = jax.vmap(lambda eps: q(jnp.tanh(means + jnp.exp(log_stds) * eps)))(noise).mean(axis=0)
-    if "q_expert" in names:
-        out["q_expert"] = q(expert_actions)
-    if "q_policy" in names:
-        out["q_policy"] = q(policy_actions)
-    if "q_human" in names:
-        human_means, _ = human.actor.apply_fn({"params": human.actor.params}, observations)
-        out["q_human"] = q(jnp.tanh(human_means))
-    if "action_diff" in names:
-        out["action_diff"] = jnp.linalg.norm(policy_actions - expert_actions, axis=-1)
-    return out
+    def __init__(self, bundle, names: tuple[str, ...] = SIGNALS):
+        unknown = sorted(set(names) - set(SIGNALS))
+        if unknown:
+            raise ValueError(f"unknown signal(s) {unknown}; expected some of {list(SIGNALS)}")
+        self.names = tuple(n for n in SIGNALS if n in names)
+        self.params = (bundle.star.actor.params, bundle.star.critic.params, bundle.human.actor.params)
+        actor, critic, human = bundle.star.actor.apply_fn, bundle.star.critic.apply_fn, bundle.human.actor.apply_fn
+        names, v_samples = self.names, bundle.v_samples
+
+        def signals(params, observations, policy_actions):
+            actor_params, critic_params, human_params = params
+            means, log_stds = actor({"params": actor_params}, observations)
+            expert_actions = jnp.tanh(means)
+
+            def q(actions):
+                return critic({"params": critic_params}, observations, actions).mean(axis=0)
+
+            out = {}
+            if "v_star" in names:
+                # Same standard-normal draws for every state, so V*(s) depends on s alone.
+                noise = jax.random.normal(jax.random.PRNGKey(0), (v_samples, means.shape[-1]))
+                out["v_star"] = jax.vmap(lambda eps: q(jnp.tanh(means + jnp.exp(log_stds) * eps)))(noise).mean(axis=0)
+            if "q_expert" in names:
+                out["q_expert"] = q(expert_actions)
+            if "q_policy" in names:
+                out["q_policy"] = q(policy_actions)
+            if "q_human" in names:
+                human_means, _ = human({"params": human_params}, observations)
+                out["q_human"] = q(jnp.tanh(human_means))
+            if "action_diff" in names:
+                out["action_diff"] = jnp.linalg.norm(policy_actions - expert_actions, axis=-1)
+            return jnp.stack([out[n] for n in names], axis=-1)
+
+        self._signals = jax.jit(signals)
+
+    def batch(self, observations, policy_actions) -> np.ndarray:
+        """(batch, len(names)) float64 array."""
+        return np.asarray(self._signals(self.params, observations, policy_actions), dtype=np.float64)
+
+    def step(self, observation, policy_action) -> dict[str, float]:
+        """The signals of one state (the training loop's per-step call)."""
+        values = self.batch(np.asarray(observation, np.float32)[None], np.asarray(policy_action, np.float32)[None])[0]
+        return dict(zip(self.names, values.tolist()))
 
 
 def compute_signals(bundle, observations, policy_actions, names: tuple[str, ...] = SIGNALS, chunk: int = 4096) -> dict[str, np.ndarray]:
@@ -60,19 +86,16 @@ def compute_signals(bundle, observations, policy_actions, names: tuple[str, ...]
     A NaN policy action (not recorded, e.g. in imported HDF5) gives NaN for the
     signals that depend on it, ``q_policy`` and ``action_diff``.
     """
-    unknown = sorted(set(names) - set(SIGNALS))
-    if unknown:
-        raise ValueError(f"unknown signal(s) {unknown}; expected some of {list(SIGNALS)}")
-    names = tuple(n for n in SIGNALS if n in names)
+    function = SignalFunction(bundle, names)
     observations = np.asarray(observations, dtype=np.float32)
     policy_actions = np.asarray(policy_actions, dtype=np.float32)
     missing = np.isnan(policy_actions).any(axis=-1)
-    parts = []
-    for start in range(0, len(observations), chunk):
-        stop = start + chunk
-        actions = np.nan_to_num(policy_actions[start:stop])
-        parts.append(_signals(bundle.star, bundle.human, observations[start:stop], actions, names, bundle.v_samples))
-    out = {name: np.concatenate([np.asarray(p[name], dtype=np.float64) for p in parts]) for name in names}
+    parts = [
+        function.batch(observations[start : start + chunk], np.nan_to_num(policy_actions[start : start + chunk]))
+        for start in range(0, len(observations), chunk)
+    ]
+    stacked = np.concatenate(parts)
+    out = {name: stacked[:, i].copy() for i, name in enumerate(function.names)}
     for name in ("q_policy", "action_diff"):
         if name in out:
             out[name][missing] = np.nan
@@ -80,10 +103,5 @@ def compute_signals(bundle, observations, policy_actions, names: tuple[str, ...]
 
 
 def signal_step(bundle, observation, policy_action, names: tuple[str, ...]) -> dict[str, float]:
-    """The signals of one state (the training loop's per-step call)."""
-    names = tuple(n for n in SIGNALS if n in names)
-    out = _signals(
-        bundle.star, bundle.human, np.asarray(observation, np.float32)[None], np.asarray(policy_action, np.float32)[None],
-        names, bundle.v_samples,
-    )
-    return {name: float(value[0]) for name, value in out.items()}
+    """The signals of one state, building the function anew (tests; the loop keeps a :class:`SignalFunction`)."""
+    return SignalFunction(bundle, names).step(observation, policy_action)

@@ -17,7 +17,7 @@ import numpy as np
 
 from .gates import Gate
 from .mixture import Decision
-from .signals import signal_step
+from .signals import SignalFunction
 from .takeover import SegmentLengths
 
 
@@ -37,6 +37,7 @@ class SimulatedHuman:
         self.action_noise = action_noise
         policies = {"pi_h": bundle.pi_h, "pi_star": bundle.pi_star}
         self.corrective_policy = policies[gate.corrective_policy]
+        self.signals = SignalFunction(bundle, gate.signals) if gate.signals else None
         self.reset(0)
 
     def reset(self, seed: int) -> None:
@@ -62,10 +63,7 @@ class SimulatedHuman:
         return float(self.gate.probability(sig)[-1])
 
     def decide(self, observation: np.ndarray, policy_action: np.ndarray) -> Decision:
-        if self.gate.signals:
-            self.history.append(signal_step(self.bundle, observation, policy_action, self.gate.signals))
-        else:
-            self.history.append({})
+        self.history.append(self.signals.step(observation, policy_action) if self.signals else {})
         try:
             if self.remaining > 0:
                 self.remaining -= 1

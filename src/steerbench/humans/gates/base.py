@@ -22,11 +22,11 @@ seeded generator), so gates stay pure.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+from scipy.special import ndtr
 
 GATES: dict[str, type["Gate"]] = {}
 
@@ -68,7 +68,7 @@ def best_by_likelihood(probabilities: list[np.ndarray], onsets: np.ndarray) -> i
 
 
 def normal_cdf(x: np.ndarray) -> np.ndarray:
-    return 0.5 * (1.0 + np.vectorize(math.erf)(np.asarray(x, dtype=float) / math.sqrt(2.0)))
+    return ndtr(np.asarray(x, dtype=float))
 
 
 @dataclass(frozen=True)
