@@ -143,3 +143,30 @@ def test_stagnation_human_decides_from_its_history_window(bundle):
     never.reset(0)
     assert not any(never.decide(np.zeros(OBS_DIM), np.zeros(ACT_DIM)).intervening for _ in range(10))
     assert len(never.history) == 4  # k + 1 states kept
+
+
+def test_human_models_come_from_the_fitted_file(bundle, tmp_path):
+    import json
+
+    from steerbench.humans.models import HUMAN_MODELS, load_fit, simulated_human
+
+    fit = {"gates": {"stagnation": {"params": {"k": 4, "delta": -0.05, "alpha": 0.3, "beta": 0.01}},
+                     "random": {"params": {"rate": 0.07}}},
+           "segment_lengths": {"quantile": 0.75, "lengths": [2, 3, 3]}}
+    path = tmp_path / "fitted.json"
+    path.write_text(json.dumps(fit))
+    loaded = load_fit(path)
+    human = simulated_human("perfect_expert", bundle, loaded, seed=1)
+    assert (human.gate.k, human.gate.delta, human.gate.alpha) == (4, -0.05, 0.3)  # stagnation's fit
+    assert human.corrective_policy == bundle.pi_star and human.lengths.lengths == (2, 3, 3)
+    assert simulated_human("random", bundle, loaded).gate.rate == 0.07
+    with pytest.raises(ValueError, match=r"no fitted parameters for gate 'probit'"):
+        simulated_human("probit", bundle, loaded)
+    with pytest.raises(ValueError, match=r"human model 'oracle': expected one of"):
+        simulated_human("oracle", bundle, loaded)
+    with pytest.raises(ValueError, match="needs the environment"):
+        simulated_human("panel", bundle, loaded)
+    assert "panel" in HUMAN_MODELS and "stagnation" in HUMAN_MODELS
+    (tmp_path / "bad.json").write_text('{"gates": {}}')
+    with pytest.raises(ValueError, match=r"missing key 'segment_lengths'"):
+        load_fit(tmp_path / "bad.json")

@@ -22,6 +22,7 @@ def workdir(tmp_path):
         shutil.copy(ROOT / item, tmp_path / item)
     shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
     shutil.copytree(ROOT / "experts", tmp_path / "experts")
+    shutil.copytree(ROOT / "shipped", tmp_path / "shipped")
     return tmp_path
 
 
@@ -123,3 +124,33 @@ def test_a_shipped_expert_under_other_settings_is_refused_with_the_way_out(workd
     assert result.returncode != 0
     log = (workdir / "results/lite/logs/experts/lift.log").read_text()
     assert "differing: experts.seed" in log and "retrain_experts=True" in log
+
+
+def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
+    tiny = override(workdir, "tiny.yaml", json.dumps({"scales": {"lite": {
+        "tasks": ["lift"],
+        "humans": {"tasks": ["lift"], "recompute_data": True,
+                   "panel": {"participants": 2, "stages": 2, "episodes_per_stage": 1, "max_steps": 30},
+                   "fit": {"grids": {"stagnation": {"k": [3, 9], "delta": [-0.1, 0.0]}}}},
+    }}}))
+    targets = [f"results/lite/figures/{name}" for name in ("table1.csv", "fig2.pdf", "fig4.pdf")]
+    result = snakemake(workdir, "--cores", "2", *targets, "--config", "scale=lite", "--configfile", tiny)
+    assert result.returncode == 0, result.stdout + result.stderr
+    panel = workdir / "results/lite/humans/panel/lift.parquet"
+    assert panel.is_file() and (workdir / "results/lite/humans/signals/lift.parquet").is_file()
+    table = (workdir / "results/lite/figures/table1.csv").read_text()
+    assert table.startswith("model,precision,recall,f1,rule_precision") and "synthetic panel" in table
+    fitted = json.loads((workdir / "results/lite/humans/fitted.json").read_text())
+    assert set(fitted["gates"]) == {"stagnation", "q_value", "action_diff", "random", "boltzmann", "probit"}
+    assert fitted["segment_lengths"]["lengths"] and fitted["provenance"]["git_revision"]
+    assert "[panel] lift stage" in (workdir / "results/lite/logs/humans/panel/lift.log").read_text()
+    assert not (workdir / "figures").exists()  # only the reproduction rules write figures/
+
+
+def test_the_reproduction_renders_from_the_shipped_tables(workdir):
+    targets = ["figures/table1.csv", "figures/table1.md", "figures/fig2.pdf", "figures/fig4.pdf"]
+    result = snakemake(workdir, "--cores", "1", *targets)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert not (workdir / "results/lite/experts").exists()  # nothing was recomputed
+    markdown = (workdir / "figures/table1.md").read_text()
+    assert "scale: lite" in markdown and "synthetic panel" in markdown
