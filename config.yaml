@@ -116,11 +116,11 @@ humans:                  # when and how people take over: intervention data, gat
     stochastic_learner: true  # the supervised learner samples its actions, as while training
     population:          # each trait drawn uniformly from [low, high] per participant
       reaction_delay: [2, 6]          # steps between seeing and acting
-      perception_noise: [0.01, 0.05]  # std of the noise on perceived progress (0-1 scale)
+      perception_noise: [0.005, 0.02]  # std of the noise on perceived progress (0-1 scale)
       perception_smoothing: [0.3, 0.8]  # weight of the newest glimpse (1: no lag)
-      patience: [8, 25]               # steps without visible improvement before taking over
+      patience: [15, 40]              # steps without visible improvement before taking over
       min_improvement: [0.01, 0.03]   # gain that counts as improvement
-      drop_tolerance: [0.06, 0.15]    # a perceived drop this large triggers a takeover at once
+      drop_tolerance: [0.1, 0.2]      # a perceived drop this large triggers a takeover at once
       lapse_rate: [0.0, 0.03]         # per-step probability of looking away
       lapse_steps: [5, 15]            # length of a lapse
       hold_min: [4, 10]               # shortest correction, steps

@@ -109,3 +109,16 @@ def test_lift_view_sees_reach_grasp_and_height():
     assert view.progress(far) == pytest.approx(0.0)
     assert view.features(held)["holding"] == 1.0
     assert view.progress(held) == pytest.approx(0.4 * (1 - 0.01 / 0.3) + 0.2 + 0.4)
+
+
+def test_can_view_reads_robosuite_s_object_order():
+    # Can's object state: can-to-gripper vector (3), its quaternion (4), the can's position (3), quaternion (4).
+    view = TaskView("can", start_height=0.86, goal=np.array([0.2, 0.4, 0.8]))
+    obs = np.zeros(23)
+    obs[7:9] = [0.025, -0.025]  # closed on the can
+    obs[9:12] = [0.0, 0.01, 0.0]
+    obs[16:19] = [0.2, 0.4, 0.95]  # lifted over the bin
+    features = view.features(obs)
+    assert features["holding"] == 1.0 and features["gripper_distance"] == pytest.approx(0.01)
+    assert features["lifted"] == 1.0 and features["goal_distance"] == pytest.approx(0.0)
+    assert view.progress(obs) == pytest.approx(0.3 * (1 - 0.01 / 0.3) + 0.15 + 0.15 + 0.4)

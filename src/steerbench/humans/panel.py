@@ -61,18 +61,22 @@ class TaskView:
     """Visible progress of a task from the flattened observation and where the goal is.
 
     Observation layout (``envs.tasks``): eef position 0:3, eef quaternion 3:7,
-    gripper finger positions 7:9, then the object state, whose first 3 entries
-    are the object's position and entries 7:10 the object-to-gripper vector.
+    gripper finger positions 7:9, then robosuite's object state, whose order
+    differs by task (:data:`OBJECT_LAYOUT`): Lift's is the cube's position,
+    quaternion, then the gripper-to-cube vector; Can's and Square's start with
+    the object-to-gripper vector and quaternion, then the object's position.
     """
 
     task: str
     start_height: float  # the object's height at the start of the episode
     goal: np.ndarray | None  # the bin (Can) or peg (Square) position; None for Lift
 
+    # Where, within the object state, the object's position and the object-gripper vector start.
+    OBJECT_LAYOUT = {"lift": (0, 7), "can": (7, 0), "square": (7, 0)}
+    CLOSED_WIDTH = 0.065  # finger gap (m) below which the gripper looks closed (open: 0.08; on a can: 0.05)
     REACH_SCALE = 0.3  # metres: beyond this the gripper is "far" from the object
     LIFT_SCALE = 0.05  # metres of height that count as fully lifted
     GOAL_SCALE = 0.4  # metres: beyond this the object is "far" from the goal
-    CLOSED_WIDTH = 0.065  # finger gap below which the gripper looks closed
 
     @classmethod
     def from_env(cls, env: ManipulationEnv, observation: np.ndarray) -> "TaskView":
@@ -82,12 +86,14 @@ class TaskView:
             goal = np.array(sim_env.target_bin_placements[sim_env.object_id])
         elif env.task == "square":
             goal = np.array(sim_env.sim.data.body_xpos[sim_env.peg1_body_id])
-        return cls(env.task, float(observation[9 + 2]), goal)
+        position_at, _ = cls.OBJECT_LAYOUT[env.task]
+        return cls(env.task, float(observation[9 + position_at + 2]), goal)
 
     def features(self, observation: np.ndarray) -> dict[str, float]:
         obs = np.asarray(observation, dtype=np.float64)
-        object_pos = obs[9:12]
-        gripper_distance = float(np.linalg.norm(obs[9 + 7 : 9 + 10]))
+        position_at, relative_at = self.OBJECT_LAYOUT[self.task]
+        object_pos = obs[9 + position_at : 9 + position_at + 3]
+        gripper_distance = float(np.linalg.norm(obs[9 + relative_at : 9 + relative_at + 3]))
         finger_gap = float(obs[7] - obs[8])
         holding = gripper_distance < 0.03 and finger_gap < self.CLOSED_WIDTH
         lifted = float(np.clip((object_pos[2] - self.start_height) / self.LIFT_SCALE, 0.0, 1.0))
@@ -220,11 +226,11 @@ INTEGER_TRAITS = ("reaction_delay", "patience", "lapse_steps", "hold_min", "hold
 def _default_population() -> dict:
     return {
         "reaction_delay": [2, 6],
-        "perception_noise": [0.01, 0.05],
+        "perception_noise": [0.005, 0.02],
         "perception_smoothing": [0.3, 0.8],
-        "patience": [8, 25],
+        "patience": [15, 40],
         "min_improvement": [0.01, 0.03],
-        "drop_tolerance": [0.06, 0.15],
+        "drop_tolerance": [0.1, 0.2],
         "lapse_rate": [0.0, 0.03],
         "lapse_steps": [5, 15],
         "hold_min": [4, 10],

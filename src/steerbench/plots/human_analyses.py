@@ -7,8 +7,8 @@ Both read the *signals* tables only (one row per logged step with V*, from
   (:mod:`steerbench.analysis.progress`), median and mean printed on it, the
   optimal value 1 marked.
 - Fig. 4: V*(s_t) along example episodes with takeovers shaded and their
-  onsets marked, Can and Square where they exist (as in the paper), else the
-  tasks there are.  The examples are the episodes with the most takeovers.
+  onsets marked, Can and Square where they exist (as in the paper), another
+  task with data in place of a missing one.  The examples are the episodes with the most takeovers.
 """
 
 from __future__ import annotations
@@ -79,7 +79,9 @@ def example_episodes(signals: pd.DataFrame, task: str, count: int) -> list[tuple
 
 def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str, examples: int = 3) -> list[Path]:
     available = [t for t in TASK_ORDER if t in set(signals["task"])]
-    tasks = [t for t in FIG4_PREFERRED if t in available] or available
+    # Can and Square as in the paper; where one is missing, another task that has data.
+    tasks = [t for t in FIG4_PREFERRED if t in available]
+    tasks += [t for t in available if t not in tasks][: max(0, len(FIG4_PREFERRED) - len(tasks))]
     fig, axes = plt.subplots(examples, len(tasks), figsize=(4.2 * len(tasks), 1.8 * examples), squeeze=False, sharey=True)
     for column, task in enumerate(tasks):
         episodes = example_episodes(signals, task, examples)
