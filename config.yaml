@@ -158,7 +158,7 @@ scales:
       replay_capacity: 10000
       sac: {hidden_dims: [64, 64], batch_size: 32, utd_ratio: 1, num_qs: 2}
     humans:
-      panel: {participants: 2, stages: 2, episodes_per_stage: 1, max_steps: 40}
+      panel: {participants: 2, stages: 2, episodes_per_stage: 1, max_steps: 80}
   lite:                  # the recipe chosen by experiment (docs/expert_recipes.md); experts ship in experts/lite/
     env:
       action_mode: {lift: position, can: position, square: osc_pose}  # Square must turn the nut: 7-D

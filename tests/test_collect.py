@@ -316,3 +316,20 @@ def test_the_rule_plans_the_cli_call_with_default_settings(tmp_path):
     lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=tmp_path, capture_output=True,
                           text=True, env=env, timeout=120)
     assert lint.returncode == 0, lint.stdout + lint.stderr
+
+
+def test_ctrl_c_keeps_the_finished_episodes():
+    def interrupt_in_episode(number):
+        def hook(episode, t, step):
+            if episode == number:
+                raise KeyboardInterrupt
+        return hook
+
+    def session(episodes, hook):
+        supervisor = DeviceSupervisor(ScriptedDevice([]), to_env_action=lambda action: action[:1])
+        return collect_interventions(PointMassEnv(5), lambda obs: np.zeros(1, np.float32), supervisor,
+                                     episodes=episodes, seed=0, task="lift", participant="P1", on_step=hook)
+
+    assert sorted(session(4, interrupt_in_episode(2))["episode"].unique()) == [0, 1]
+    with pytest.raises(KeyboardInterrupt):  # nothing finished: nothing to keep
+        session(2, interrupt_in_episode(0))

@@ -50,6 +50,12 @@ def test_shipped_config_is_valid(config):
         (lambda c: c["experts"]["sac"].update(hidden_dims=[256, "wide"]), "wide"),
         (lambda c: c["experts"]["total_steps"].update(stack=10), "stack"),
         (lambda c: c["scales"]["smoke"]["experts"].update(sac={"ensemble": 3}), "ensemble"),
+        (lambda c: c["humans"]["data"].update(source="survey"), "survey"),
+        (lambda c: c["humans"]["gates"]["stagnation"].update(k=0), "k"),
+        (lambda c: c["humans"]["panel"].update(operator="scripted"), "scripted"),
+        (lambda c: c["humans"]["fit"].update(onset_tolerance=-1), "onset_tolerance"),
+        (lambda c: c["scales"]["lite"].update(humans={"panels": 3}), "panels"),
+        (lambda c: c.pop("figures"), "figures"),
     ],
 )
 def test_schema_refuses_bad_configs_naming_the_key(config, change, named):
@@ -113,3 +119,16 @@ def test_action_mode_may_be_given_per_task(config):
     assert env_block_for_task(resolved, "square")["action_mode"] == "osc_pose"
     config["env"]["action_mode"] = "osc_pose"
     assert env_block_for_task(resolve_scale(config, "smoke"), "lift")["action_mode"] == "osc_pose"
+
+
+def test_the_humans_block_is_the_code_s_defaults(config):
+    """config.yaml documents the humans settings; the dataclasses hold the same defaults."""
+    from steerbench.humans.fitting import FitConfig
+    from steerbench.humans.gates import make_gate
+    from steerbench.humans.panel import PanelConfig
+
+    humans = config["humans"]
+    assert dataclass_from_mapping(PanelConfig, humans["panel"], "humans.panel") == PanelConfig()
+    assert dataclass_from_mapping(FitConfig, humans["fit"], "humans.fit") == FitConfig()
+    for name, params in humans["gates"].items():
+        assert make_gate(name, params) == make_gate(name), name

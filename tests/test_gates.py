@@ -100,7 +100,9 @@ def test_stagnation_parameters_are_recovered_by_fitting():
     truth = make_gate("stagnation", {"k": 6, "delta": -0.1, "alpha": 0.6, "beta": 0.005})
     table = simulate_gate_table(truth, episodes=150, seed=1)
     config = FitConfig(onset_tolerance=0)
-    fitted, _ = fit_gate("stagnation", Prepared.from_table(table, 0), config)
+    fit = fit_gate("stagnation", Prepared.from_table(table, 0), config)
+    fitted = fit.simulated
+    assert (fit.rule.k, fit.rule.delta) == (fitted.k, fitted.delta)  # calibration keeps the rule
     step = 0.02  # the default delta grid's spacing
     assert fitted.k == truth.k
     assert abs(fitted.delta - truth.delta) <= step + 1e-9

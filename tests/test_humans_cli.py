@@ -9,7 +9,7 @@ from steerbench.cli import main
 from steerbench.data.interventions import read_interventions
 
 EXPERT = "experts/lite/lift"
-TINY_PANEL = {"participants": 2, "stages": 2, "episodes_per_stage": 1, "max_steps": 25}
+TINY_PANEL = {"participants": 2, "stages": 2, "episodes_per_stage": 1, "max_steps": 80}
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def test_the_panel_log_is_labelled_synthetic_and_follows_the_protocol(chain):
     assert set(table["source"]) == {"synthetic panel"}
     assert set(table["participant"]) == {"P1", "P2"}
     assert set(table["learner_step"]) == {0, 15011}  # the first and last shipped stages
-    assert table.groupby(["participant", "episode"]).size().max() <= 25
+    assert table.groupby(["participant", "episode"]).size().max() <= 80
     first = table[table["t"] == 0]["observation"].map(tuple)
     assert first.nunique() == 1  # fixed initial pose
 

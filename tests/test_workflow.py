@@ -130,7 +130,7 @@ def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
     tiny = override(workdir, "tiny.yaml", json.dumps({"scales": {"lite": {
         "tasks": ["lift"],
         "humans": {"tasks": ["lift"], "recompute_data": True,
-                   "panel": {"participants": 2, "stages": 2, "episodes_per_stage": 1, "max_steps": 30},
+                   "panel": {"participants": 2, "stages": 2, "episodes_per_stage": 1, "max_steps": 80},
                    "fit": {"grids": {"stagnation": {"k": [3, 9], "delta": [-0.1, 0.0]}}}},
     }}}))
     targets = [f"results/lite/figures/{name}" for name in ("table1.csv", "fig2.pdf", "fig4.pdf")]

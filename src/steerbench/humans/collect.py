@@ -48,43 +48,56 @@ def collect_interventions(
     An episode ends on success, at the environment's horizon, or after
     ``max_steps`` steps.  ``on_step(episode, t, step)`` runs after every
     environment step (the CLI paces the loop to real time there).  One progress
-    line per episode is printed.
+    line per episode is printed.  Ctrl+C (KeyboardInterrupt) ends the session
+    early and keeps the episodes already finished; with none finished it is
+    raised again.
     """
     if episodes < 1:
         raise ValueError(f"episodes: expected a positive count, got {episodes}")
     mixture = RolloutMixture(supervisor)
     rows: list[dict[str, Any]] = []
     for episode in range(episodes):
-        episode_seed = seed + episode
-        observation, _ = env.reset(seed=episode_seed)
-        mixture.reset(episode_seed)
-        steps: list[dict[str, Any]] = []
-        success = False
-        while True:
-            observation = np.asarray(observation, dtype=np.float32)
-            routed = mixture.step(observation, np.asarray(policy(observation), dtype=np.float32))
-            next_observation, _, terminated, truncated, info = env.step(routed.executed_action)
-            steps.append({
-                "t": len(steps),
-                "observation": observation.copy(),  # copies: a policy or env may reuse its arrays
-                "policy_action": routed.policy_action.copy(),
-                "executed_action": routed.executed_action.copy(),
-                "intervening": routed.intervening,
-            })
-            if on_step is not None:
-                on_step(episode, len(steps) - 1, routed)
-            success = bool(info.get("success", terminated))
-            observation = next_observation
-            if terminated or truncated or (max_steps is not None and len(steps) >= max_steps):
-                break
-        shared = {"task": task, "participant": participant, "episode": episode, "learner_step": learner_step,
-                  "episode_success": success, "source": "collected"}
-        rows.extend({**shared, **step} for step in steps)
-        person_share = np.mean([step["intervening"] for step in steps])
-        print(f"[collect {task} {participant}] episode {episode + 1}/{episodes} (seed {episode_seed}): "
-              f"{len(steps)} steps, {mixture.takeovers} takeovers ({person_share:.0%} of steps by the person), "
-              f"{'success' if success else 'failure'}", flush=True)
+        try:
+            rows.extend(_supervised_episode(env, policy, mixture, seed + episode, episode, max_steps, on_step,
+                                            {"task": task, "participant": participant, "episode": episode,
+                                             "learner_step": learner_step, "source": "collected"}, episodes))
+        except KeyboardInterrupt:
+            if not rows:
+                raise
+            print(f"[collect {task} {participant}] interrupted: keeping the {episode} finished episode(s)", flush=True)
+            break
     return validate_interventions(pd.DataFrame(rows), f"collected {task}/{participant}")
+
+
+def _supervised_episode(env, policy, mixture, episode_seed, episode, max_steps, on_step, shared, episodes) -> list[dict]:
+    """One supervised episode's rows (``shared`` holds the columns that are the same on all of them)."""
+    task, participant = shared["task"], shared["participant"]
+    observation, _ = env.reset(seed=episode_seed)
+    mixture.reset(episode_seed)
+    steps: list[dict[str, Any]] = []
+    success = False
+    while True:
+        observation = np.asarray(observation, dtype=np.float32)
+        routed = mixture.step(observation, np.asarray(policy(observation), dtype=np.float32))
+        next_observation, _, terminated, truncated, info = env.step(routed.executed_action)
+        steps.append({
+            "t": len(steps),
+            "observation": observation.copy(),  # copies: a policy or env may reuse its arrays
+            "policy_action": routed.policy_action.copy(),
+            "executed_action": routed.executed_action.copy(),
+            "intervening": routed.intervening,
+        })
+        if on_step is not None:
+            on_step(episode, len(steps) - 1, routed)
+        success = bool(info.get("success", terminated))
+        observation = next_observation
+        if terminated or truncated or (max_steps is not None and len(steps) >= max_steps):
+            break
+    person_share = np.mean([step["intervening"] for step in steps])
+    print(f"[collect {task} {participant}] episode {episode + 1}/{episodes} (seed {episode_seed}): "
+          f"{len(steps)} steps, {mixture.takeovers} takeovers ({person_share:.0%} of steps by the person), "
+          f"{'success' if success else 'failure'}", flush=True)
+    return [{**shared, "episode_success": success, **step} for step in steps]
 
 
 def real_time(hz: float) -> StepHook:

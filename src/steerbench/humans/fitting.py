@@ -115,8 +115,17 @@ class Prepared:
 # -- fitting one gate ------------------------------------------------------------------
 
 
-def fit_gate(name: str, data: Prepared, config: FitConfig, base_params: dict | None = None) -> tuple[Gate, float]:
-    """The gate with the best-F1 shape and likelihood-calibrated rates on ``data``; and that F1."""
+@dataclass(frozen=True)
+class GateFit:
+    """A gate fitted to data: its F1-best rule, the calibrated gate that simulations use, the rule's F1."""
+
+    rule: Gate
+    simulated: Gate
+    rule_f1: float
+
+
+def fit_gate(name: str, data: Prepared, config: FitConfig, base_params: dict | None = None) -> GateFit:
+    """The best-F1 rule for gate ``name`` on ``data``, and that gate with its rates calibrated by likelihood."""
     base = make_gate(name, base_params)
     grid = config.grid(name)
     params = [p for p in base.shape_params if p in grid]
@@ -126,13 +135,13 @@ def fit_gate(name: str, data: Prepared, config: FitConfig, base_params: dict | N
         f1 = rule_counts(data.index, candidate.condition(data.sig)).f1
         if f1 > best_f1:  # strictly: ties keep the earlier grid point, so the fit is deterministic
             best, best_f1 = candidate, f1
-    return best.calibrated(data.sig, data.index.onsets, data.index.candidates), best_f1
+    return GateFit(best, best.calibrated(data.sig, data.index.onsets, data.index.candidates), best_f1)
 
 
-def score_gate(gate: Gate, data: Prepared) -> tuple[OnsetCounts, OnsetCounts | None]:
+def score_gate(fit: GateFit, data: Prepared) -> tuple[OnsetCounts, OnsetCounts | None]:
     """(expected counts of the gate as simulated, counts of its deterministic rule or None for random)."""
-    simulated = expected_counts(data.index, gate.probability(data.sig))
-    rule = None if not gate.shape_params else rule_counts(data.index, gate.condition(data.sig))
+    simulated = expected_counts(data.index, fit.simulated.probability(data.sig))
+    rule = None if not fit.rule.shape_params else rule_counts(data.index, fit.rule.condition(data.sig))
     return simulated, rule
 
 
@@ -153,17 +162,19 @@ def fit_all(tables: dict[str, pd.DataFrame], config: FitConfig, log=print) -> di
             train = Prepared.from_table(
                 pd.concat([tables[t] for t in tasks if t != task], ignore_index=True), config.onset_tolerance
             )
-            gate, train_f1 = fit_gate(name, train, config)
-            sim, rul = score_gate(gate, prepared[task])
+            fold = fit_gate(name, train, config)
+            sim, rul = score_gate(fold, prepared[task])
             simulated, rule = simulated + sim, rule + (rul or OnsetCounts())
-            folds.append({"held_out": task, "params": jsonable_params(gate), "train_rule_f1": train_f1,
+            folds.append({"held_out": task, "params": jsonable_params(fold.simulated),
+                          "rule_params": jsonable_params(fold.rule), "train_rule_f1": fold.rule_f1,
                           **{f"held_out_{k}": v for k, v in sim.metrics().items()}})
-        final, final_f1 = fit_gate(name, everything, config)
+        final = fit_gate(name, everything, config)
         if not held_out:  # one task: nothing to hold out, so say that the scores are in-sample
             simulated, rule = score_gate(final, everything)
             rule = rule or OnsetCounts()
         entry = {
-            "params": jsonable_params(final),
+            "params": jsonable_params(final.simulated),  # what simulated humans use
+            "rule_params": jsonable_params(final.rule),
             "evaluation": "leave-one-task-out" if held_out else "in-sample (one task)",
             "simulated": simulated.metrics(),
             "rule": rule.metrics() if GATES[name].shape_params else None,
@@ -200,6 +211,7 @@ def table1(fit: dict) -> pd.DataFrame:
                 "paper_precision": paper.get("precision", np.nan),
                 "paper_recall": paper.get("recall", np.nan),
                 "params": json.dumps(entry["params"], sort_keys=True),
+                "rule_params": json.dumps({k: entry["rule_params"][k] for k in GATES[name].shape_params}, sort_keys=True),
                 "evaluation": entry["evaluation"],
             }
         )
@@ -211,14 +223,16 @@ def table1_markdown(table: pd.DataFrame, caption: str) -> str:
         return "" if pd.isna(value) else f"{value:.{digits}f}"
 
     lines = [
-        "| model | precision | recall | F1 | rule precision | rule recall | rule F1 | paper precision | paper recall | fitted parameters |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| model | precision | recall | F1 | rule precision | rule recall | rule F1 | paper precision | paper recall | fitted gate | fitted rule |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in table.itertuples():
         label = PAPER_NAMES.get(row.model, row.model)
-        params = ", ".join(f"{k}={v}" for k, v in json.loads(row.params).items())
+        params = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in json.loads(row.params).items())
+        rule = ", ".join(f"{k}={v}" for k, v in json.loads(row.rule_params).items())
         lines.append(
             f"| {label} | {cell(row.precision)} | {cell(row.recall)} | {cell(row.f1)} | {cell(row.rule_precision)} | "
-            f"{cell(row.rule_recall)} | {cell(row.rule_f1)} | {cell(row.paper_precision)} | {cell(row.paper_recall, 4)} | {params} |"
+            f"{cell(row.rule_recall)} | {cell(row.rule_f1)} | {cell(row.paper_precision)} | {cell(row.paper_recall, 4)} | "
+            f"{params} | {rule} |"
         )
     return "\n".join(lines) + "\n\n" + caption + "\n"

@@ -304,13 +304,14 @@ def run_panel(bundle, config: PanelConfig, log=print) -> pd.DataFrame:
     episodes_of = {person.name: 0 for person in people}
     for stage in pick_stages(bundle.stages(), config.stages):
         learner = bundle.load_stage(stage["checkpoint"])
-        for person in people:
+        for index, person in enumerate(people):
             supervisor = ParticipantSupervisor(person, operator, lambda obs: TaskView.from_env(env, obs))
             mixture = RolloutMixture(supervisor)
             for _ in range(config.episodes_per_stage):
                 episode = episodes_of[person.name]
                 episodes_of[person.name] += 1
-                seed = config.seed * 1_000_003 + stage["step"] * 1_009 + episode
+                # Every participant sees its own rollouts of the learner (its own action samples).
+                seed = int(np.random.SeedSequence([config.seed, stage["step"], index, episode]).generate_state(1)[0])
                 rows.extend(_episode(env, learner, mixture, seed, max_steps, config.stochastic_learner, person.name, episode, stage["step"]))
             recent = rows[-config.episodes_per_stage * max_steps :]
             mine = [r for r in recent if r["participant"] == person.name and r["learner_step"] == stage["step"]]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -23,5 +24,6 @@ def save_figure(fig, out_stem: str | Path) -> list[Path]:
 
 
 def footnote(fig, text: str) -> None:
-    """The scale and data provenance line every figure carries."""
-    fig.text(0.01, 0.01, text, fontsize=7, color="grey")
+    """The scale and data provenance every figure carries, wrapped to the figure's width."""
+    width = max(40, int(fig.get_figwidth() * 19))  # characters of 7-pt text per line
+    fig.text(0.01, 0.005, textwrap.fill(text, width), fontsize=7, color="grey", va="bottom")

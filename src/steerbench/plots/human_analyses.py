@@ -8,7 +8,7 @@ Both read the *signals* tables only (one row per logged step with V*, from
   optimal value 1 marked.
 - Fig. 4: V*(s_t) along example episodes with takeovers shaded and their
   onsets marked, Can and Square where they exist (as in the paper), another
-  task with data in place of a missing one.  The examples are the episodes with the most takeovers.
+  task with data in place of a missing one.
 """
 
 from __future__ import annotations
@@ -70,11 +70,19 @@ def plot_fig2(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: 
 
 
 def example_episodes(signals: pd.DataFrame, task: str, count: int) -> list[tuple]:
-    """The ``count`` episodes of ``task`` with the most takeovers (earliest first among equals)."""
+    """``count`` episodes of ``task`` with takeovers: successes with the most takeovers, and one failure.
+
+    Earliest first among equals, so the choice is deterministic.
+    """
     rows = signals[signals["task"] == task]
-    onsets = rows.groupby(EPISODE_KEY, sort=True)["intervening"].apply(lambda s: len(runs_of_true(s.to_numpy())[0]))
-    ranked = onsets.sort_values(ascending=False, kind="stable")
-    return list(ranked.index[:count])
+    groups = rows.groupby(EPISODE_KEY, sort=True)
+    takeovers = groups["intervening"].apply(lambda s: len(runs_of_true(s.to_numpy())[0]))
+    success = groups["episode_success"].first()
+    ranked = takeovers[takeovers > 0].sort_values(ascending=False, kind="stable")
+    successes = [key for key in ranked.index if success[key]]
+    failures = [key for key in ranked.index if not success[key]]
+    chosen = successes[: count - 1] if failures else successes[:count]
+    return chosen + failures[: count - len(chosen)]
 
 
 def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str, examples: int = 3) -> list[Path]:

@@ -6,8 +6,8 @@ less a cost c of the effort of taking over:
 
     g = sigmoid((Q*(s, pi*(s)) - Q*(s, a_pi) - c) / temperature)
 
-Markovian.  Fitting picks c by F1 of the rule "gap > c" and the temperature
-by likelihood.
+Markovian.  Table 1's rule columns use the F1-best cost of the rule "gap >
+cost"; the simulated gate takes cost and temperature jointly by likelihood.
 """
 
 from __future__ import annotations
@@ -44,11 +44,14 @@ class BoltzmannGate(Gate):
         z = np.nan_to_num((self.gap(sig) - self.cost) / self.temperature, nan=-50.0)
         return 1.0 / (1.0 + np.exp(-np.clip(z, -50.0, 50.0)))
 
-    def calibrated(self, sig, onsets, candidates) -> "BoltzmannGate":
-        options = [self.replace(temperature=t) for t in self.temperatures]
+    def calibrated(self, sig, onsets, candidates):
+        # A choice model: its threshold and its noise are fitted together by likelihood (the
+        # F1-best threshold of the rule alone may be "always", which no noise level can calibrate).
         sub = {name: value[candidates] for name, value in sig.items()}
-        best = best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])
-        return options[best]
+        options = [
+            self.replace(**{"cost": x, "temperature": y}) for x in self.default_grid()["cost"] for y in self.temperatures
+        ]
+        return options[best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])]
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:

@@ -4,8 +4,8 @@
 
 a_h is the human's nominal action, pi_h(s); the expectation over the
 learner's policy is estimated by its proposed action (one sample, what a
-log holds).  Markovian.  Fitting picks c by F1 of the rule "advantage > c"
-and sigma by likelihood.
+log holds).  Markovian.  Table 1's rule columns use the F1-best c of the rule
+"advantage > c"; the simulated gate takes c and sigma jointly by likelihood.
 """
 
 from __future__ import annotations
@@ -42,11 +42,14 @@ class ProbitGate(Gate):
         z = np.nan_to_num((self.advantage(sig) - self.c) / self.sigma, nan=-50.0)
         return normal_cdf(np.clip(z, -50.0, 50.0))
 
-    def calibrated(self, sig, onsets, candidates) -> "ProbitGate":
-        options = [self.replace(sigma=s) for s in self.sigmas]
+    def calibrated(self, sig, onsets, candidates):
+        # A choice model: its threshold and its noise are fitted together by likelihood (the
+        # F1-best threshold of the rule alone may be "always", which no noise level can calibrate).
         sub = {name: value[candidates] for name, value in sig.items()}
-        best = best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])
-        return options[best]
+        options = [
+            self.replace(**{"c": x, "sigma": y}) for x in self.default_grid()["c"] for y in self.sigmas
+        ]
+        return options[best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])]
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:

@@ -2,7 +2,9 @@
 
     g(s_t, a_t) = 1[Q*(s_t, pi*(s_t)) - Q*(s_t, a_t) > threshold], flipped with probability ``flip``
 
-Markovian: it looks at the current step only.
+Markovian: it looks at the current step only.  Table 1's rule columns use the
+F1-best threshold; the simulated gate takes threshold and flip jointly by
+likelihood.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import Gate, check_probability, register
+from .base import Gate, best_by_likelihood, check_probability, register
 
 
 @register("q_value")
@@ -35,10 +37,17 @@ class QValueGate(Gate):
         return np.where(self.condition(sig), 1.0 - self.flip, self.flip)
 
     def calibrated(self, sig, onsets, candidates) -> "QValueGate":
-        holds = self.condition(sig)[candidates]
-        disagree = np.mean(holds != onsets[candidates]) if candidates.any() else 0.0
-        # Flipping more than half the decisions would invert the rule; 0.5 is pure noise.
-        return self.replace(flip=float(np.clip(disagree, 1e-6, 0.5)))
+        # One noise level for both sides of the rule, so threshold and flip are fitted together by
+        # likelihood: with the F1-best threshold alone an uninformative rule ("always") would force
+        # a flip above 0.5.  For a given threshold the best flip is the rule's disagreement rate.
+        options = []
+        for threshold in self.default_grid()["threshold"]:
+            rule = self.replace(threshold=threshold)
+            holds = rule.condition(sig)[candidates]
+            disagree = float(np.mean(holds != onsets[candidates])) if candidates.any() else 0.0
+            options.append(rule.replace(flip=float(np.clip(disagree, 1e-6, 0.5))))
+        sub = {name: value[candidates] for name, value in sig.items()}
+        return options[best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])]
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:
