@@ -177,6 +177,7 @@ scales:
         square: {bc_warmstart_steps: 2000}
     humans:
       tasks: [lift, can]   # the tasks with a lite expert (Square's did not learn: docs/expert_recipes.md)
+      panel: {episodes_per_stage: 6}  # 4 x 6 x 6 = 144 episodes per task: gate differences are small, so more data
   paper:
     demos:
       n_episodes: 25

@@ -50,12 +50,21 @@ def test_reaction_delay_acts_on_what_was_seen_earlier():
 
 
 def test_hand_back_after_enough_visible_gain_or_at_hold_max():
-    s = supervisor(drop_tolerance=0.1, patience=100, hold_min=2, hold_max=6, handback_gain=0.2)
+    s = supervisor(drop_tolerance=0.1, patience=100, hold_min=2, hold_max=1000, handback_gain=0.2)
     flags = [d.intervening for d in run(s, [0.5, 0.3, 0.35, 0.45, 0.55, 0.6])]
     assert flags == [False, True, True, True, False, False]  # gained 0.25 >= 0.2 by the fifth step
-    s = supervisor(drop_tolerance=0.1, patience=100, hold_min=2, hold_max=4, handback_gain=1.0)
+    s = supervisor(drop_tolerance=0.1, patience=100, hold_min=4, hold_max=4, handback_gain=1.0)
     flags = [d.intervening for d in run(s, [0.5, 0.3, 0.3, 0.3, 0.3, 0.3])]
     assert flags == [False, True, True, True, True, False]
+
+
+def test_each_takeover_draws_its_own_hold_limit():
+    s = supervisor(drop_tolerance=0.05, patience=100, hold_min=2, hold_max=12, handback_gain=1.0)
+    progress = [0.5, 0.3] + [0.3] * 200
+    flags = [d.intervening for d in run(s, progress)]
+    starts = [t for t in range(1, len(flags)) if flags[t] and not flags[t - 1]]
+    lengths = [next((u for u in range(t, len(flags)) if not flags[u]), len(flags)) - t for t in starts]
+    assert lengths and all(2 <= n <= 12 for n in lengths[:-1])
 
 
 def test_the_device_saturates_position_and_makes_the_gripper_a_button():

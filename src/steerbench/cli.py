@@ -311,7 +311,7 @@ def _load_bundle(expert_dir: str, task: str):
 
 def cmd_panel(args: argparse.Namespace) -> int:
     """The synthetic panel supervises the expert run's learning stages; its log in the intervention schema."""
-    from .data.interventions import summary, write_interventions
+    from .data.interventions import write_interventions
     from .humans.panel import PanelConfig, run_panel
 
     from .config import dataclass_from_mapping

@@ -27,8 +27,9 @@ to panel data is a test and not a round trip.  A participant:
   per takeover it pushes the hand off toward its preferred side by
   ``style_offset`` for the first half of the correction;
 - **hands back** once its correction has raised perceived progress by
-  ``handback_gain`` (and it has held at least ``hold_min`` steps), or after
-  ``hold_max`` steps.
+  ``handback_gain`` (and it has held at least ``hold_min`` steps), or when it
+  tires of correcting: after a limit drawn per takeover between ``hold_min``
+  and ``hold_max`` steps.
 
 The protocol follows the paper's data collection (Section 4.1, B.2.1):
 participants watch the learner at several stages of learning (the expert
@@ -128,7 +129,7 @@ class Participant:
     lapse_rate: float = 0.01  # per-step probability of looking away
     lapse_steps: int = 10  # how long a lapse lasts
     hold_min: int = 6  # shortest correction
-    hold_max: int = 30  # longest correction
+    hold_max: int = 30  # longest correction (each takeover's limit is drawn between hold_min and this)
     handback_gain: float = 0.15  # perceived progress the correction must add before handing back
     operator_noise: float = 0.1  # std of the hand's noise on the device, action units
     saturation: float = 0.8  # the device's per-axis limit on position commands
@@ -160,6 +161,7 @@ class ParticipantSupervisor:
         self.lapse_left = 0
         self.holding_for = 0  # steps into the current takeover (0: not intervening)
         self.onset_progress = 0.0
+        self.hold_limit = self.p.hold_max  # this takeover's longest hold
         self.styled = False
         self.command: np.ndarray | None = None
 
@@ -194,7 +196,7 @@ class ParticipantSupervisor:
         width = len(policy_action)
         if self.holding_for:
             gained = seen - self.onset_progress
-            done = (gained >= self.p.handback_gain and self.holding_for >= self.p.hold_min) or self.holding_for >= self.p.hold_max
+            done = (gained >= self.p.handback_gain and self.holding_for >= self.p.hold_min) or self.holding_for >= self.hold_limit
             if not done:
                 self.holding_for += 1
                 return Decision(True, self._correction(observation, width))
@@ -213,6 +215,7 @@ class ParticipantSupervisor:
             return Decision(False)
         if self.stall > self.p.patience or self.best - seen > self.p.drop_tolerance:
             self.holding_for, self.onset_progress = 1, seen
+            self.hold_limit = int(self.rng.integers(self.p.hold_min, self.p.hold_max + 1))
             self.styled = bool(self.rng.random() < self.p.style_prob)
             return Decision(True, self._correction(observation, width))
         return Decision(False)
