@@ -29,10 +29,12 @@ SIGNALS: tuple[str, ...] = ("v_star", "q_expert", "q_policy", "q_human", "action
 class SignalFunction:
     """The jitted computation of ``names`` for a bundle, built once and called every step.
 
-    It closes over the networks' apply functions and takes only the three
-    parameter trees it needs, so a call flattens a few arrays rather than two
-    whole agents (optimiser states included): that is most of the cost of a
-    one-state call.  The signals come back stacked, in one device-to-host copy.
+    It closes over the networks (apply functions and parameters, which the
+    expert never changes), so a call passes nothing but the state and the
+    action: flattening two whole agents per call (optimiser states included)
+    was most of the cost of a one-state call, and even passing the three
+    parameter trees cost twice what the compiled computation does.  The
+    signals come back stacked, in one device-to-host copy.
     """
 
     def __init__(self, bundle, names: tuple[str, ...] = SIGNALS):
@@ -68,16 +70,16 @@ class SignalFunction:
                 out["action_diff"] = jnp.linalg.norm(policy_actions - expert_actions, axis=-1)
             return jnp.stack([out[n] for n in names], axis=-1)
 
-        self._signals = jax.jit(signals)
+        params = self.params
+        self._signals = jax.jit(lambda observations, policy_actions: signals(params, observations, policy_actions))
 
     def batch(self, observations, policy_actions) -> np.ndarray:
         """(batch, len(names)) float64 array."""
-        return np.asarray(self._signals(self.params, observations, policy_actions), dtype=np.float64)
+        return np.asarray(self._signals(observations, policy_actions), dtype=np.float64)
 
-    def step(self, observation, policy_action) -> dict[str, float]:
-        """The signals of one state (the training loop's per-step call)."""
-        values = self.batch(np.asarray(observation, np.float32)[None], np.asarray(policy_action, np.float32)[None])[0]
-        return dict(zip(self.names, values.tolist()))
+    def step(self, observation, policy_action) -> np.ndarray:
+        """The signals of one state, in ``names`` order (the training loop's per-step call)."""
+        return self.batch(np.asarray(observation, np.float32)[None], np.asarray(policy_action, np.float32)[None])[0]
 
 
 def compute_signals(bundle, observations, policy_actions, names: tuple[str, ...] = SIGNALS, chunk: int = 4096) -> dict[str, np.ndarray]:
@@ -103,5 +105,6 @@ def compute_signals(bundle, observations, policy_actions, names: tuple[str, ...]
 
 
 def signal_step(bundle, observation, policy_action, names: tuple[str, ...]) -> dict[str, float]:
-    """The signals of one state, building the function anew (tests; the loop keeps a :class:`SignalFunction`)."""
-    return SignalFunction(bundle, names).step(observation, policy_action)
+    """The signals of one state by name, building the function anew (tests; the loop keeps a :class:`SignalFunction`)."""
+    function = SignalFunction(bundle, names)
+    return dict(zip(function.names, function.step(observation, policy_action).tolist()))

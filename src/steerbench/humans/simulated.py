@@ -42,8 +42,8 @@ class SimulatedHuman:
 
     def reset(self, seed: int) -> None:
         self.rng = np.random.default_rng([self.seed, seed])
-        # The gate looks back ``window`` steps; keep that many plus the current one.
-        self.history: deque[dict[str, float]] = deque(maxlen=self.gate.window + 1)
+        # The gate looks back ``window`` steps; keep that many plus the current one (rows in names order).
+        self.history: deque[np.ndarray] = deque(maxlen=self.gate.window + 1)
         self.t = 0
         self.remaining = 0  # steps left in the current takeover segment
         self.last_probability = 0.0
@@ -56,14 +56,13 @@ class SimulatedHuman:
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
     def _probability(self) -> float:
-        names = list(self.history[0])
-        sig = {name: np.array([step[name] for step in self.history]) for name in names}
-        first_t = self.t - len(self.history) + 1
-        sig["t"] = np.arange(first_t, self.t + 1)
+        window = np.array(self.history)
+        sig = dict(zip(self.signals.names, window.T)) if self.signals else {}
+        sig["t"] = np.arange(self.t - len(self.history) + 1, self.t + 1)
         return float(self.gate.probability(sig)[-1])
 
     def decide(self, observation: np.ndarray, policy_action: np.ndarray) -> Decision:
-        self.history.append(self.signals.step(observation, policy_action) if self.signals else {})
+        self.history.append(self.signals.step(observation, policy_action) if self.signals else np.empty(0))
         try:
             if self.remaining > 0:
                 self.remaining -= 1
