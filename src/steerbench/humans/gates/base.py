@@ -134,3 +134,45 @@ def check_probability(where: str, value: float) -> None:
 def check_positive(where: str, value: float) -> None:
     if not value > 0:
         raise ValueError(f"{where}: expected a positive number, got {value}")
+
+
+@dataclass(frozen=True)
+class ChoiceGate(Gate):
+    """A choice model: g = link((score - threshold) / noise), a soft version of the rule score > threshold.
+
+    Subclasses name their two fields (``threshold_field``, ``noise_field``),
+    give the ``score`` and the ``link`` (logistic, normal CDF), and the grid of
+    noise levels.  Threshold and noise are calibrated together by likelihood:
+    the F1-best threshold of the rule alone may be "always", which no noise
+    level could calibrate.
+    """
+
+    threshold_field: ClassVar[str]
+    noise_field: ClassVar[str]
+    noise_grid: ClassVar[tuple[float, ...]] = tuple(float(x) for x in np.geomspace(1e-3, 1.0, 25))
+
+    def __post_init__(self) -> None:
+        check_positive(f"{self.name}.{self.noise_field}", getattr(self, self.noise_field))
+
+    def score(self, sig: dict[str, np.ndarray]) -> np.ndarray:
+        raise NotImplementedError
+
+    @staticmethod
+    def link(z: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def condition(self, sig: dict[str, np.ndarray]) -> np.ndarray:
+        return np.nan_to_num(self.score(sig), nan=-np.inf) > getattr(self, self.threshold_field)
+
+    def probability(self, sig: dict[str, np.ndarray]) -> np.ndarray:
+        z = (self.score(sig) - getattr(self, self.threshold_field)) / getattr(self, self.noise_field)
+        return self.link(np.clip(np.nan_to_num(z, nan=-50.0), -50.0, 50.0))
+
+    def calibrated(self, sig, onsets, candidates) -> "ChoiceGate":
+        sub = {name: value[candidates] for name, value in sig.items()}
+        options = [
+            self.replace(**{self.threshold_field: threshold, self.noise_field: noise})
+            for threshold in self.default_grid()[self.threshold_field]
+            for noise in self.noise_grid
+        ]
+        return options[best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])]

@@ -17,41 +17,27 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import Gate, best_by_likelihood, check_positive, register
+from .base import ChoiceGate, register
 
 
 @register("boltzmann")
 @dataclass(frozen=True)
-class BoltzmannGate(Gate):
+class BoltzmannGate(ChoiceGate):
     cost: float = 0.05  # value the expert's action must gain before taking over is worth it
     temperature: float = 0.02  # rationality: lower is sharper
 
     signals: ClassVar[tuple[str, ...]] = ("q_expert", "q_policy")
     shape_params: ClassVar[tuple[str, ...]] = ("cost",)
     rate_params: ClassVar[tuple[str, ...]] = ("temperature",)
-    temperatures: ClassVar[tuple[float, ...]] = tuple(float(x) for x in np.geomspace(1e-3, 1.0, 25))
+    threshold_field: ClassVar[str] = "cost"
+    noise_field: ClassVar[str] = "temperature"
 
-    def __post_init__(self) -> None:
-        check_positive(f"{self.name}.temperature", self.temperature)
-
-    def gap(self, sig: dict[str, np.ndarray]) -> np.ndarray:
+    def score(self, sig: dict[str, np.ndarray]) -> np.ndarray:
         return sig["q_expert"] - sig["q_policy"]
 
-    def condition(self, sig: dict[str, np.ndarray]) -> np.ndarray:
-        return np.nan_to_num(self.gap(sig), nan=-np.inf) > self.cost
-
-    def probability(self, sig: dict[str, np.ndarray]) -> np.ndarray:
-        z = np.nan_to_num((self.gap(sig) - self.cost) / self.temperature, nan=-50.0)
-        return 1.0 / (1.0 + np.exp(-np.clip(z, -50.0, 50.0)))
-
-    def calibrated(self, sig, onsets, candidates):
-        # A choice model: its threshold and its noise are fitted together by likelihood (the
-        # F1-best threshold of the rule alone may be "always", which no noise level can calibrate).
-        sub = {name: value[candidates] for name, value in sig.items()}
-        options = [
-            self.replace(**{"cost": x, "temperature": y}) for x in self.default_grid()["cost"] for y in self.temperatures
-        ]
-        return options[best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])]
+    @staticmethod
+    def link(z: np.ndarray) -> np.ndarray:
+        return 1.0 / (1.0 + np.exp(-z))
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:
