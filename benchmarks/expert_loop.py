@@ -32,20 +32,12 @@ def time_loop(task: str, steps: int, warmup: int, scale: str) -> dict:
     import tempfile
 
     from steerbench.agents.sac import SACAgent
-    from steerbench.config import (
-        demo_block_for_task,
-        demo_job_from_settings,
-        env_block_for_task,
-        expert_block_for_task,
-        expert_job_from_settings,
-        load_config_file,
-        resolve_scale,
-    )
+    from steerbench.config import demo_block_for_task, env_block_for_task, expert_block_for_task, load_config_file, resolve_scale
     from steerbench.data.demos import load_demos
     from steerbench.data.replay import ReplayBuffer, sample_symmetric
-    from steerbench.data.scripted_demos import make_demo_file
+    from steerbench.data.scripted_demos import demo_job_from_settings, make_demo_file
     from steerbench.envs.tasks import ManipulationEnv, obs_key_dims
-    from steerbench.experts.train import buffer_from_transitions
+    from steerbench.experts.train import buffer_from_transitions, expert_job_from_settings
 
     resolved = resolve_scale(load_config_file("config.yaml"), scale)
     env_block = env_block_for_task(resolved, task)

@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from steerbench.cli import main
 
 
@@ -56,3 +58,26 @@ def test_threads_must_be_positive(capsys, tmp_path):
     settings = json.dumps({"env": {"task": "lift"}, "experts": {}})
     code = main(["train-expert", "--task", "lift", "--settings", settings, "--out-dir", str(tmp_path), "--threads", "0"])
     assert code == 2 and "--threads: expected a positive integer" in capsys.readouterr().err
+
+
+def test_the_cli_reports_input_errors_and_lets_bugs_show_their_traceback(tmp_path, monkeypatch, capsys):
+    from steerbench import cli
+
+    data = tmp_path / "data.csv"
+    data.write_text("not,an,intervention,table\n1,2,3,4\n")
+    assert cli.main(["check-interventions", str(data)]) == 2  # bad input: a message, exit code 2
+    assert f"{data}: column 'task': missing" in capsys.readouterr().err
+
+    def bug(args):
+        raise ValueError("a bug, not bad input")
+
+    parser = cli.build_parser
+
+    def patched():
+        built = parser()
+        built._subparsers._group_actions[0].choices["check-demos"].set_defaults(func=bug)
+        return built
+
+    monkeypatch.setattr(cli, "build_parser", patched)
+    with pytest.raises(ValueError, match="a bug, not bad input"):  # a bug: the traceback, not a message
+        cli.main(["check-demos", "x.hdf5", "--task", "lift"])

@@ -10,13 +10,12 @@ from snakemake.utils import validate
 
 from steerbench.config import (
     ConfigError,
-    DemoConfig,
     dataclass_from_mapping,
     demo_block_for_task,
-    demo_job_from_settings,
     env_block_for_task,
     resolve_scale,
 )
+from steerbench.data.scripted_demos import DemoConfig, demo_job_from_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
@@ -96,7 +95,8 @@ def test_typed_config_errors_name_the_field():
 
 
 def test_expert_settings_become_typed_configs(config):
-    from steerbench.config import expert_block_for_task, expert_job_from_settings
+    from steerbench.config import expert_block_for_task
+    from steerbench.experts.train import expert_job_from_settings
 
     resolved = resolve_scale(config, "smoke")
     job = expert_job_from_settings(

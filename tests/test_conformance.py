@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
-from steerbench.config import DemoConfig, DemoJob
+from steerbench.data.scripted_demos import DemoConfig, DemoJob
 from steerbench.data.demos import import_demos, load_demos, read_env_args
 from steerbench.data.scripted_demos import make_demo_file
 from steerbench.envs.tasks import ROBOSUITE_NOISE, EnvConfig

@@ -213,9 +213,10 @@ def test_bundle_serves_pi_star_q_star_v_star_and_pi_h(tmp_path):
 
 
 def test_bundle_reports_a_missing_selection(tmp_path):
+    from steerbench.errors import InputError
     from steerbench.experts.bundle import ExpertBundle
 
-    with pytest.raises(FileNotFoundError, match="selected.json: no selection"):
+    with pytest.raises(InputError, match="selected.json: no selection; run the expert rule first"):
         ExpertBundle.load(tmp_path)
 
 

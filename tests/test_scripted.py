@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from steerbench.config import DemoConfig, DemoJob
+from steerbench.data.scripted_demos import DemoConfig, DemoJob
 from steerbench.data.scripted_demos import NotEnoughDemos, collect_demos
 from steerbench.envs.scripted import ExpertNoise, make_expert, rollout, rotation_error, rot_z, wrap_angle
 from steerbench.envs.tasks import EnvConfig

@@ -22,7 +22,6 @@ import numpy as np
 from .config import (
     ConfigError,
     demo_block_for_task,
-    demo_job_from_settings,
     env_block_for_task,
     expert_block_for_task,
     load_config_file,
@@ -30,6 +29,7 @@ from .config import (
     resolve_scale,
 )
 from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
+from .errors import SteerbenchError
 
 
 # The config block each subcommand needs beside ``env``, and how to cut it for one task.
@@ -60,6 +60,8 @@ def cmd_demos(args: argparse.Namespace) -> int:
     from .data.demos import import_demos
     from .data.scripted_demos import make_demo_file
 
+    from .data.scripted_demos import demo_job_from_settings
+
     job = demo_job_from_settings(_settings(args, "demos"))
     _check_task(job, args)
     if job.demos.source == "file":
@@ -80,7 +82,8 @@ def cmd_train_expert(args: argparse.Namespace) -> int:
     finished, pi* and pi_h are chosen on the evaluation seeds and measured again
     on the held-out test seeds; ``selected.json`` has both.
     """
-    from .config import expert_job_from_settings, to_jsonable
+    from .config import to_jsonable
+    from .experts.train import expert_job_from_settings
     from .data.demos import load_demos
     from .envs.tasks import ManipulationEnv
     from .experts.bundle import CheckpointLoader
@@ -158,7 +161,7 @@ def cmd_plot_experts(args: argparse.Namespace) -> int:
     for item in args.eval_csv:
         task, sep, path = item.partition("=")
         if not sep:
-            raise ValueError(f"plot-experts: expected TASK=PATH, got {item!r}")
+            raise ConfigError(f"plot-experts: expected TASK=PATH, got {item!r}")
         paths[task] = path
     table, selections = read_eval_tables(paths), read_selections(paths)
     for path in plot_expert_curves(table, Path(args.out).with_suffix(''), args.scale, selections):
@@ -528,7 +531,7 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as error:
         print(f"steerbench {args.command}: configuration error: {error}", file=sys.stderr)
         return 2
-    except ValueError as error:  # bad data files (DemoFileError) and bad values
+    except SteerbenchError as error:  # bad data files, missing results, a device that cannot start
         print(f"steerbench {args.command}: {error}", file=sys.stderr)
         return 2
 

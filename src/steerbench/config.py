@@ -1,9 +1,16 @@
-"""Typed configuration: the one place that says what each setting is.
+"""Typed configuration machinery: load, merge scales, resolve per task, build dataclasses from mappings.
+
+This module is machinery only: it imports nothing from the package, and each
+settings dataclass lives beside the code it configures (``EnvConfig`` in
+``envs/tasks.py``, ``DemoConfig`` in ``data/scripted_demos.py``,
+``ExpertConfig`` in ``experts/train.py``, the humans' in ``humans/``).  The
+Snakefile resolves scales and per-task values with the functions here too, so
+the resolution exists once.
 
 ``config.yaml`` (checked by ``workflow/schemas/config.schema.yaml`` before any
 job runs) is the source of the values; the Snakemake rules hand each CLI
 subcommand the resolved block it needs as JSON (``--settings``), and
-:func:`settings_from_mapping` turns that into these dataclasses, refusing
+:func:`job_from_settings` turns that into those dataclasses, refusing
 unknown keys and wrong types with a message naming the field.  Calling the CLI
 by hand works the same way, or with ``--config config.yaml --scale lite``.
 """
@@ -15,47 +22,17 @@ import dataclasses
 import json
 import types
 import typing
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from .envs.scripted import ExpertNoise
-from .envs.tasks import EnvConfig
-from .experts.train import ExpertConfig
+from .errors import InputError
 
 
-class ConfigError(ValueError):
+
+class ConfigError(InputError):
     """A configuration value that is missing, unknown or of the wrong type."""
-
-
-@dataclass(frozen=True)
-class DemoConfig:
-    """``demos:`` block: how the warm-start demonstrations are made or where they come from."""
-
-    source: str = "scripted"  # "scripted" or "file"
-    file: str | None = None  # the robomimic low_dim HDF5 to use when source is "file"
-    n_episodes: int = 25  # successful episodes kept (the paper warm-starts with 25)
-    seed: int = 0  # episode i is reset with seed + i
-    max_attempts: int = 100  # give up after this many episodes beyond n_episodes that failed
-    noise: ExpertNoise = field(default_factory=ExpertNoise)
-
-    def __post_init__(self) -> None:
-        if self.source not in ("scripted", "file"):
-            raise ConfigError(f"demos.source: expected 'scripted' or 'file', got {self.source!r}")
-        if self.source == "file" and not self.file:
-            raise ConfigError("demos.file: source is 'file', so a path to a robomimic low_dim HDF5 is required")
-        if self.n_episodes < 1:
-            raise ConfigError(f"demos.n_episodes: expected a positive integer, got {self.n_episodes}")
-
-
-@dataclass(frozen=True)
-class DemoJob:
-    """What one ``steerbench demos`` call needs: the task's environment and the demo settings."""
-
-    env: EnvConfig
-    demos: DemoConfig
 
 
 def _check_type(value: Any, annotation: Any, where: str) -> Any:
@@ -176,14 +153,6 @@ def expert_block_for_task(resolved: dict, task: str) -> dict:
     return deep_merge({**experts, "total_steps": budgets[task]}, overrides)
 
 
-@dataclass(frozen=True)
-class ExpertJob:
-    """What one ``steerbench train-expert`` call needs."""
-
-    env: EnvConfig
-    experts: ExpertConfig
-
-
 def job_from_settings(job_cls: type, settings: Any, where: str = "--settings") -> Any:
     """A job dataclass (``DemoJob``, ``ExpertJob``) from its settings mapping, one block per field."""
     names = [f.name for f in dataclasses.fields(job_cls)]
@@ -191,14 +160,6 @@ def job_from_settings(job_cls: type, settings: Any, where: str = "--settings") -
         raise ConfigError(f"{where}: expected a mapping with keys {' and '.join(repr(n) for n in names)}")
     hints = typing.get_type_hints(job_cls)
     return job_cls(**{name: dataclass_from_mapping(hints[name], settings[name], name) for name in names})
-
-
-def demo_job_from_settings(settings: Any, where: str = "--settings") -> DemoJob:
-    return job_from_settings(DemoJob, settings, where)
-
-
-def expert_job_from_settings(settings: Any, where: str = "--settings") -> "ExpertJob":
-    return job_from_settings(ExpertJob, settings, where)
 
 
 def load_config_file(path: str | Path) -> dict:

@@ -19,6 +19,8 @@ import os
 import tempfile
 from pathlib import Path
 
+from .errors import InputError
+
 LOCK_DIR = Path(tempfile.gettempdir()) / "steerbench-cores"
 _held: list = []  # open lock files: the claim lasts as long as the process
 
@@ -26,7 +28,7 @@ _held: list = []  # open lock files: the claim lasts as long as the process
 def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
     """Restrict this process to ``threads`` cores and return them (sorted)."""
     if threads < 1:
-        raise ValueError(f"--threads: expected a positive integer, got {threads}")
+        raise InputError(f"--threads: expected a positive integer, got {threads}")
     allowed = sorted(os.sched_getaffinity(0))
     for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[name] = str(threads)

@@ -1,24 +1,15 @@
 # Shared helpers: the resolved scale, target lists and path helpers (wildcard
 # constraints live in the Snakefile: the linter wants rules and functions apart).
-import copy
 import json
 import os
 
-
-def _deep_merge(base, override):
-    # Mirrors steerbench.config.deep_merge (a scale block merged over the defaults).
-    merged = copy.deepcopy(base)
-    for key, value in override.items():
-        if isinstance(value, dict) and isinstance(merged.get(key), dict):
-            merged[key] = _deep_merge(merged[key], value)
-        else:
-            merged[key] = copy.deepcopy(value)
-    return merged
-
+# The scale and per-task resolution is the library's, so the rules and the CLI
+# can never disagree about a setting (steerbench.config).
+from steerbench.config import demo_block_for_task, env_block_for_task, expert_block_for_task, resolve_scale
 
 ALL_TASKS = ("lift", "can", "square")
 SCALE = config["scale"]
-CFG = _deep_merge({k: v for k, v in config.items() if k != "scales"}, config["scales"][SCALE])
+CFG = resolve_scale(config, SCALE)
 TASKS = CFG["tasks"]
 RESULTS = f"results/{SCALE}"
 
@@ -28,23 +19,11 @@ def demo_files():
 
 
 def env_settings(task):
-    # Mirrors steerbench.config.env_block_for_task: horizon and action mode may be per task.
-    env = dict(CFG["env"])
-    horizons = env.pop("horizon")
-    mode = env["action_mode"]
-    env["action_mode"] = mode.get(task) if isinstance(mode, dict) else mode
-    return {**env, "task": task, "horizon": horizons.get(task)}
+    return env_block_for_task(CFG, task)
 
 
 def demo_settings(task):
-    # Mirrors steerbench.config.demo_block_for_task: the episode count may be per task.
-    demos = dict(CFG["demos"])
-    count = demos["n_episodes"]
-    demos["n_episodes"] = count.get(task) if isinstance(count, dict) else count
-    files = demos.pop("files")
-    demos["file"] = files.get(task)
-    demos["source"] = "file" if demos["file"] else "scripted"
-    return demos
+    return demo_block_for_task(CFG, task)
 
 
 def demo_job_json(wildcards):
@@ -82,13 +61,7 @@ def expert_source_arguments(wildcards):
 
 def expert_job_json(wildcards):
     """The resolved settings `steerbench train-expert --settings` takes, as JSON."""
-    # Mirrors steerbench.config.expert_block_for_task: the task's budget and by_task overrides.
-    experts = dict(CFG["experts"])
-    budgets = experts.pop("total_steps")
-    experts["total_steps"] = budgets[wildcards.task]
-    overrides = (experts.pop("by_task", None) or {}).get(wildcards.task) or {}
-    experts = _deep_merge(experts, overrides)
-    return json.dumps({"env": env_settings(wildcards.task), "experts": experts})
+    return json.dumps({"env": env_settings(wildcards.task), "experts": expert_block_for_task(CFG, wildcards.task)})
 
 
 def expert_files():
@@ -110,8 +83,8 @@ REPRO = config["figures"]["scale"]  # the scale of the reproduction under figure
 
 
 def resolved_config(scale):
-    # The same merge as CFG, for another scale (the reproduction's).
-    return _deep_merge({k: v for k, v in config.items() if k != "scales"}, config["scales"][scale])
+    """The config at another scale (the reproduction's), resolved as CFG is."""
+    return resolve_scale(config, scale)
 
 
 def human_data_file(wildcards):

@@ -36,9 +36,10 @@ import h5py
 import numpy as np
 
 from ..envs.tasks import OBS_KEYS
+from ..errors import InputError
 
 
-class DemoFileError(ValueError):
+class DemoFileError(InputError):
     """A demonstration file that does not have the layout this project reads."""
 
 

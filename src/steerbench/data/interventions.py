@@ -40,6 +40,7 @@ import numpy as np
 import pandas as pd
 
 from ..fileio import atomic_write_with
+from ..errors import InputError
 
 COLUMNS: tuple[str, ...] = (
     "task",
@@ -63,7 +64,7 @@ SIMULATED_PREFIX = "simulated human: "
 EPISODE_KEY = ["task", "participant", "episode"]
 
 
-class InterventionDataError(ValueError):
+class InterventionDataError(InputError):
     """An intervention table that does not follow the schema; the message names the file and the column."""
 
 

@@ -5,15 +5,50 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ..config import DemoJob, to_jsonable
-from ..envs.scripted import make_expert, rollout
-from ..envs.tasks import TASKS, ManipulationEnv, robosuite_kwargs
+from dataclasses import dataclass, field
+
+from ..config import ConfigError, job_from_settings, to_jsonable
+from ..envs.scripted import ExpertNoise, make_expert, rollout
+from ..envs.tasks import TASKS, EnvConfig, ManipulationEnv, robosuite_kwargs
 from ..provenance import provenance
 from .demos import write_demos
+from ..errors import SteerbenchError
 
 
-class NotEnoughDemos(RuntimeError):
+class NotEnoughDemos(SteerbenchError, RuntimeError):
     pass
+
+
+@dataclass(frozen=True)
+class DemoConfig:
+    """``demos:`` block: how the warm-start demonstrations are made or where they come from."""
+
+    source: str = "scripted"  # "scripted" or "file"
+    file: str | None = None  # the robomimic low_dim HDF5 to use when source is "file"
+    n_episodes: int = 25  # successful episodes kept (the paper warm-starts with 25)
+    seed: int = 0  # episode i is reset with seed + i
+    max_attempts: int = 100  # give up after this many episodes beyond n_episodes that failed
+    noise: ExpertNoise = field(default_factory=ExpertNoise)
+
+    def __post_init__(self) -> None:
+        if self.source not in ("scripted", "file"):
+            raise ConfigError(f"demos.source: expected 'scripted' or 'file', got {self.source!r}")
+        if self.source == "file" and not self.file:
+            raise ConfigError("demos.file: source is 'file', so a path to a robomimic low_dim HDF5 is required")
+        if self.n_episodes < 1:
+            raise ConfigError(f"demos.n_episodes: expected a positive integer, got {self.n_episodes}")
+
+
+@dataclass(frozen=True)
+class DemoJob:
+    """What one ``steerbench demos`` call needs: the task's environment and the demo settings."""
+
+    env: EnvConfig
+    demos: DemoConfig
+
+
+def demo_job_from_settings(settings, where: str = "--settings") -> DemoJob:
+    return job_from_settings(DemoJob, settings, where)
 
 
 def collect_demos(job: DemoJob, log=print) -> tuple[list[dict], dict]:

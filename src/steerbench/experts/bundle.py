@@ -28,6 +28,7 @@ from ..agents.sac import SACAgent
 from ..config import dataclass_from_mapping
 from ..envs.tasks import ACTION_DIMS, EnvConfig, obs_key_dims
 from .train import ExpertConfig, agent_from_checkpoint
+from ..errors import InputError
 
 V_SAMPLES = 16  # actions per state in the Monte-Carlo estimate of V*
 V_KEY = 0  # fixed PRNG key for those samples
@@ -35,7 +36,7 @@ V_KEY = 0  # fixed PRNG key for those samples
 
 def load_agent(path: Path, template: SACAgent) -> SACAgent:
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: checkpoint named in selected.json is missing")
+        raise InputError(f"{path}: checkpoint named in selected.json is missing")
     return agent_from_checkpoint(template, path.read_bytes(), str(path))
 
 
@@ -70,14 +71,14 @@ class ExpertBundle:
         expert_dir = Path(expert_dir)
         selected_path = expert_dir / "selected.json"
         if not selected_path.is_file():
-            raise FileNotFoundError(f"{selected_path}: no selection; run the expert rule first")
+            raise InputError(f"{selected_path}: no selection; run the expert rule first")
         selection = json.loads(selected_path.read_text())
         try:
             run = selection["run"]
             env = dataclass_from_mapping(EnvConfig, run["env"], f"{selected_path}: run.env")
             experts = dataclass_from_mapping(ExpertConfig, run["experts"], f"{selected_path}: run.experts")
         except KeyError as missing:
-            raise ValueError(f"{selected_path}: missing key {missing}") from None
+            raise InputError(f"{selected_path}: missing key {missing}") from None
         load = CheckpointLoader(expert_dir, env, experts)
         star, human = load(selection["pi_star"]["checkpoint"]), load(selection["pi_h"]["checkpoint"])
         return cls(task=env.task, star=star, human=human, selection=selection, loader=load, v_samples=v_samples)

@@ -27,6 +27,7 @@ import shutil
 from pathlib import Path
 from typing import Callable
 
+from ..errors import InputError
 from .train import (
     ExpertConfig,
     agent_from_checkpoint,
@@ -39,7 +40,7 @@ from .train import (
 STAGE_COUNT = 6  # checkpoints kept per shipped expert, spanning its learning curve (pi* and pi_h among them)
 
 
-class ShippedExpertError(ValueError):
+class ShippedExpertError(InputError):
     """A shipped expert that is missing, was trained with other settings, or no longer performs as recorded."""
 
 

@@ -48,6 +48,9 @@ from flax import serialization
 from ..agents.sac import SACAgent, SACConfig
 from ..data.demos import Transitions
 from ..data.replay import ReplayBuffer, sample_symmetric
+from ..config import job_from_settings
+from ..errors import InputError
+from ..envs.tasks import EnvConfig
 from ..fileio import atomic_write_bytes
 
 EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
@@ -125,7 +128,7 @@ def agent_from_checkpoint(template: SACAgent, data: bytes, where: str = "checkpo
             agent = agent.replace(critic=agent.critic.replace(
                 params=serialization.from_state_dict(template.critic.params, state["critic"])))
     except (KeyError, ValueError, TypeError) as error:
-        raise ValueError(f"{where}: not an expert checkpoint of this network shape ({error})") from None
+        raise InputError(f"{where}: not an expert checkpoint of this network shape ({error})") from None
     return agent
 
 
@@ -246,7 +249,7 @@ class ExpertTrainer:
         obs_dim = env.observation_space.shape[0]
         action_dim = env.action_space.shape[0]
         if demos.observations.shape[1] != obs_dim or demos.actions.shape[1] != action_dim:
-            raise ValueError(
+            raise InputError(
                 f"demos: observations/actions are {demos.observations.shape[1]}-D/{demos.actions.shape[1]}-D, "
                 f"the environment's {obs_dim}-D/{action_dim}-D (made with another env.action_mode?)"
             )
@@ -289,7 +292,7 @@ class ExpertTrainer:
             return False
         state = pickle.loads(self.state_path.read_bytes())
         if not settings_compatible(state.get("settings"), self._resumable_settings(), self._default_settings()):
-            raise ValueError(
+            raise InputError(
                 f"{self.state_path}: holds a run with other experts settings than these (only total_steps may "
                 f"change between a run and its resume); move the folder away to start afresh. "
                 f"Saved: {state.get('settings')}; now: {self._resumable_settings()}"
@@ -490,3 +493,15 @@ def write_selection(out_dir: str | Path, selection: dict) -> dict:
     path = Path(out_dir) / "selected.json"
     atomic_write_bytes(path, (json.dumps(selection, indent=2) + "\n").encode())
     return selection
+
+
+@dataclass(frozen=True)
+class ExpertJob:
+    """What one ``steerbench train-expert`` call needs."""
+
+    env: EnvConfig
+    experts: ExpertConfig
+
+
+def expert_job_from_settings(settings, where: str = "--settings") -> ExpertJob:
+    return job_from_settings(ExpertJob, settings, where)

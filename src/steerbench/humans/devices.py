@@ -45,6 +45,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..envs.tasks import ACTION_DIMS
+from ..errors import SteerbenchError
 from .mixture import Decision
 
 STUDY_ACTION_DIM = 4  # [dx, dy, dz, gripper]: the paper's human study
@@ -188,7 +189,7 @@ DEVICE_MODULES = {"keyboard": ("robosuite.devices.keyboard", "Keyboard"),
                   "spacemouse": ("robosuite.devices.spacemouse", "SpaceMouse")}
 
 
-class DeviceUnavailableError(RuntimeError):
+class DeviceUnavailableError(SteerbenchError, RuntimeError):
     """robosuite's device driver cannot start here; the message says what to install or set up."""
 
 

@@ -34,6 +34,7 @@ from ..envs.tasks import obs_key_dims
 from .gates import GATES, Gate, make_gate
 from .signals import SIGNALS, compute_signals
 from .takeover import SegmentLengths
+from ..errors import InputError
 
 TABLE1_GATES = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")
 # Table 1 of the paper (held-out human data); the paper reports no F1 and no other gates.
@@ -83,7 +84,7 @@ def signals_table(interventions: pd.DataFrame, bundle, discount: float) -> pd.Da
     actions = np.stack(interventions["policy_action"].to_numpy())
     width = sum(obs_key_dims(bundle.task).values())
     if observations.shape[1] != width or actions.shape[1] != bundle.action_dim:
-        raise ValueError(
+        raise InputError(
             f"interventions of task {bundle.task!r}: observations {observations.shape[1]}-D and actions "
             f"{actions.shape[1]}-D, but the expert takes {width}-D observations and {bundle.action_dim}-D actions"
         )

@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..errors import InputError
 from .gates import GATES, make_gate
 from .panel import PanelConfig, ParticipantSupervisor, TaskView
 from .simulated import SimulatedHuman
@@ -32,14 +33,14 @@ def load_fit(path: str | Path) -> dict:
     try:
         fit = json.loads(path.read_text())
     except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no fitted humans; run the fit_humans rule first") from None
+        raise InputError(f"{path}: no fitted humans; run the fit_humans rule first") from None
     except json.JSONDecodeError as error:
-        raise ValueError(f"{path}: not valid JSON ({error})") from None
+        raise InputError(f"{path}: not valid JSON ({error})") from None
     for key in ("gates", "segment_lengths"):
         if key not in fit:
-            raise ValueError(f"{path}: missing key {key!r}; expected the output of `steerbench fit-humans`")
+            raise InputError(f"{path}: missing key {key!r}; expected the output of `steerbench fit-humans`")
     if not fit["segment_lengths"].get("lengths"):
-        raise ValueError(f"{path}: segment_lengths.lengths is empty")
+        raise InputError(f"{path}: segment_lengths.lengths is empty")
     return fit
 
 
@@ -47,7 +48,7 @@ def fitted_gate(name: str, fit: dict, where: str = "fitted.json"):
     """The gate ``name`` with the parameters fitting found (perfect_expert: stagnation's)."""
     source = FITTED_AS.get(name, name)
     if source not in fit["gates"]:
-        raise ValueError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])})")
+        raise InputError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])})")
     return make_gate(name, fit["gates"][source]["params"])
 
 
@@ -55,7 +56,7 @@ def simulated_human(name: str, bundle, fit: dict, seed: int = 0, action_noise: f
                     panel: PanelConfig | None = None, participant: int = 0):
     """A :class:`~steerbench.humans.mixture.Supervisor` for human model ``name`` on ``bundle``'s task."""
     if name not in HUMAN_MODELS:
-        raise ValueError(f"human model {name!r}: expected one of {list(HUMAN_MODELS)}")
+        raise InputError(f"human model {name!r}: expected one of {list(HUMAN_MODELS)}")
     if name == "panel":
         if env is None:
             raise ValueError("human model 'panel' watches the scene, so it needs the environment")

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 
 @dataclass(frozen=True)
 class SegmentLengths:
@@ -32,9 +34,9 @@ class SegmentLengths:
         """Keep the observed lengths at or below their ``quantile`` (the bottom 75 % by default)."""
         observed = np.asarray(list(observed), dtype=int)
         if observed.size == 0:
-            raise ValueError("segment lengths: the data contain no takeover to take lengths from")
+            raise InputError("segment lengths: the data contain no takeover to take lengths from")
         if not 0.0 < quantile <= 1.0:
-            raise ValueError(f"humans.segment_quantile: expected a fraction in (0, 1], got {quantile}")
+            raise InputError(f"humans.segment_quantile: expected a fraction in (0, 1], got {quantile}")
         cutoff = np.quantile(observed, quantile, method="inverted_cdf")
         return cls(tuple(int(x) for x in np.sort(observed[observed <= cutoff])))
 

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from .common import footnote, save_figure
+from ..errors import InputError
 
 REQUIRED_COLUMNS = ("step", "success_rate")
 CALIBRATION_COLUMNS = ("q_bias", "q_abs_error")
@@ -29,7 +30,7 @@ def read_eval_tables(paths: dict[str, str | Path]) -> pd.DataFrame:
         table = pd.read_csv(path)
         missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
         if missing:
-            raise ValueError(f"{path}: missing column(s) {missing}; expected an expert eval.csv")
+            raise InputError(f"{path}: missing column(s) {missing}; expected an expert eval.csv")
         frames.append(table.assign(task=task))
     return pd.concat(frames, ignore_index=True)
 

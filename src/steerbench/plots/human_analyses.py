@@ -23,6 +23,7 @@ import seaborn as sns
 from ..analysis.progress import segment_progress
 from ..data.interventions import EPISODE_KEY, runs_of_true
 from .common import footnote, save_figure
+from ..errors import InputError
 
 TASK_ORDER = ("lift", "can", "square")
 FIG4_PREFERRED = ("can", "square")
@@ -34,9 +35,9 @@ def read_signals(paths: dict[str, str | Path]) -> pd.DataFrame:
         table = pd.read_parquet(path)
         for column in ("v_star", "intervening", "t", "discount"):
             if column not in table.columns:
-                raise ValueError(f"{path}: missing column {column!r}; expected a signals table (steerbench human-signals)")
+                raise InputError(f"{path}: missing column {column!r}; expected a signals table (steerbench human-signals)")
         if set(table["task"]) != {task}:
-            raise ValueError(f"{path}: expected rows of task {task!r}, found {sorted(set(table['task']))}")
+            raise InputError(f"{path}: expected rows of task {task!r}, found {sorted(set(table['task']))}")
         frames.append(table)
     return pd.concat(frames, ignore_index=True)
 
@@ -48,7 +49,7 @@ def provenance(signals: pd.DataFrame) -> str:
 def plot_fig2(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str) -> list[Path]:
     segments = segment_progress(signals)
     if segments.empty:
-        raise ValueError("fig2: the intervention data contain no takeover segment")
+        raise InputError("fig2: the intervention data contain no takeover segment")
     median, mean = float(segments["progress"].median()), float(segments["progress"].mean())
     low, high = np.quantile(segments["progress"], [0.02, 0.98])
     low, high = min(low, -1.0), max(high, 1.5)
