@@ -5,17 +5,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from steerbench.agents.sac import (
-    SACAgent,
-    SACConfig,
-    CriticEnsemble,
-    actor_loss,
-    bc_loss,
-    critic_loss,
-    sample_tanh_gaussian,
-    td_target,
-    temperature_loss,
-)
+from steerbench.agents.distributions import sample_tanh_gaussian
+from steerbench.agents.losses import actor_loss, bc_loss, critic_loss, td_target, temperature_loss
+from steerbench.agents.networks import CriticEnsemble
+from steerbench.agents.sac import SACAgent, SACConfig
 from steerbench.data.replay import ReplayBuffer, sample_symmetric
 
 

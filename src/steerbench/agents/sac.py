@@ -10,25 +10,25 @@
   over the minibatches, compiled once) and then one actor and temperature step
   on the last minibatch.
 
-The loss pieces (:func:`td_target`, :func:`critic_loss`, :func:`actor_loss`,
-:func:`temperature_loss`) are pure functions, unit-tested on tiny inputs.
+The networks are in :mod:`.networks`, the tanh-Gaussian in
+:mod:`.distributions` (shared with the behaviour-cloning learner,
+:mod:`.bc`), and the pure loss pieces in :mod:`.losses`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import partial
-from typing import Sequence
 
-import flax.linen as nn
 import jax
 import jax.numpy as jnp
 import optax
 from flax import struct
 from flax.training.train_state import TrainState
 
-LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
+from .distributions import sample_tanh_gaussian, tanh_gaussian_log_prob
+from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, td_target, temperature_loss
+from .networks import CriticEnsemble, TanhGaussianActor, Temperature
 
 
 @dataclass(frozen=True)
@@ -75,136 +75,6 @@ class SACConfig:
 
 
 # -- networks -------------------------------------------------------------------
-
-
-class MLP(nn.Module):
-    hidden_dims: Sequence[int]
-    layer_norm: bool = False
-
-    @nn.compact
-    def __call__(self, x):
-        for width in self.hidden_dims:
-            x = nn.Dense(width, kernel_init=nn.initializers.xavier_uniform())(x)
-            if self.layer_norm:
-                x = nn.LayerNorm()(x)
-            x = nn.relu(x)
-        return x
-
-
-class Critic(nn.Module):
-    hidden_dims: Sequence[int]
-    layer_norm: bool
-
-    @nn.compact
-    def __call__(self, observations, actions):
-        x = MLP(self.hidden_dims, self.layer_norm)(jnp.concatenate([observations, actions], axis=-1))
-        return nn.Dense(1, kernel_init=nn.initializers.xavier_uniform())(x).squeeze(-1)
-
-
-class CriticEnsemble(nn.Module):
-    """``num_qs`` independent critics evaluated in one vectorised call: output (num_qs, batch)."""
-
-    hidden_dims: Sequence[int]
-    layer_norm: bool
-    num_qs: int
-
-    @nn.compact
-    def __call__(self, observations, actions):
-        ensemble = nn.vmap(
-            Critic,
-            variable_axes={"params": 0},
-            split_rngs={"params": True},
-            in_axes=None,
-            out_axes=0,
-            axis_size=self.num_qs,
-        )
-        return ensemble(self.hidden_dims, self.layer_norm)(observations, actions)
-
-
-class TanhGaussianActor(nn.Module):
-    hidden_dims: Sequence[int]
-    action_dim: int
-
-    @nn.compact
-    def __call__(self, observations):
-        x = MLP(self.hidden_dims)(observations)
-        means = nn.Dense(self.action_dim, kernel_init=nn.initializers.xavier_uniform())(x)
-        log_stds = nn.Dense(self.action_dim, kernel_init=nn.initializers.xavier_uniform())(x)
-        return means, jnp.clip(log_stds, LOG_STD_MIN, LOG_STD_MAX)
-
-
-class Temperature(nn.Module):
-    init_value: float
-
-    @nn.compact
-    def __call__(self):
-        log_temp = self.param("log_temp", lambda _: jnp.asarray(math.log(self.init_value), jnp.float32))
-        return jnp.exp(log_temp)
-
-
-def gaussian_log_prob(pre_tanh, means, log_stds):
-    """Per-dimension log N(pre_tanh; mean, exp(log_std))."""
-    return -0.5 * (((pre_tanh - means) / jnp.exp(log_stds)) ** 2 + 2 * log_stds + jnp.log(2 * jnp.pi))
-
-
-def sample_tanh_gaussian(key, means, log_stds):
-    """Reparameterised sample of tanh(N(mean, std)) and its log-probability."""
-    pre_tanh = means + jnp.exp(log_stds) * jax.random.normal(key, means.shape)
-    actions = jnp.tanh(pre_tanh)
-    # log|d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)), numerically stable
-    log_det = 2.0 * (jnp.log(2.0) - pre_tanh - jax.nn.softplus(-2.0 * pre_tanh))
-    return actions, jnp.sum(gaussian_log_prob(pre_tanh, means, log_stds) - log_det, axis=-1)
-
-
-def tanh_gaussian_log_prob(means, log_stds, actions, bound: float = 0.999):
-    """log pi(a|s) of given actions (clipped inside (-1, 1), where tanh^-1 is finite)."""
-    actions = jnp.clip(actions, -bound, bound)
-    pre_tanh = jnp.arctanh(actions)
-    return jnp.sum(gaussian_log_prob(pre_tanh, means, log_stds) - jnp.log1p(-actions**2), axis=-1)
-
-
-# -- pure loss pieces -----------------------------------------------------------
-
-
-def td_target(rewards, masks, next_qs, next_log_probs, temperature, discount, backup_entropy, clip=None):
-    """r + gamma * mask * (min over the chosen members of Q'(s', a') - [alpha log pi(a'|s')]), clipped to ``clip``.
-
-    ``next_qs`` is (members, batch), already restricted to the random subset.
-    """
-    next_q = jnp.min(next_qs, axis=0)
-    if backup_entropy:
-        next_q = next_q - temperature * next_log_probs
-    targets = rewards + discount * masks * next_q
-    if clip is not None:
-        targets = jnp.clip(targets, clip[0], clip[1])
-    return targets
-
-
-def critic_loss(predicted_qs, targets):
-    """Mean squared TD error, averaged over the ensemble: (members, batch) vs (batch,)."""
-    return jnp.mean((predicted_qs - targets[None, :]) ** 2)
-
-
-def actor_loss(log_probs, qs, temperature):
-    """E[alpha log pi(a|s) - mean over the ensemble of Q(s, a)]."""
-    return jnp.mean(temperature * log_probs - jnp.mean(qs, axis=0))
-
-
-def bc_loss(policy_actions, demo_actions):
-    """Mean squared error between the policy's deterministic actions and the demos' (clipped to [-1, 1])."""
-    return jnp.mean((policy_actions - jnp.clip(demo_actions, -1.0, 1.0)) ** 2)
-
-
-def bc_weight_at(step, weight: float, decay_steps: int):
-    """The behaviour-cloning weight after ``step`` actor updates: linear decay to 0 over ``decay_steps``."""
-    if decay_steps == 0:
-        return jnp.asarray(weight, jnp.float32)
-    return weight * jnp.clip(1.0 - step / decay_steps, 0.0, 1.0)
-
-
-def temperature_loss(temperature, entropy, target_entropy):
-    """alpha * (H - H_target): the gradient lowers alpha when entropy exceeds its target."""
-    return temperature * (entropy - target_entropy)
 
 
 # -- the agent --------------------------------------------------------------------

@@ -1,0 +1,73 @@
+"""Behaviour cloning of the tanh-Gaussian policy, as one immutable pytree with a jitted update.
+
+The learner of HG-DAgger, IWR and SIRIUS: maximise the (weighted) likelihood
+of the labelled actions, -sum_i w_i log pi(a_i | s_i) / sum_i w_i, with the
+same actor network and distribution as the SAC learner (:mod:`.networks`,
+:mod:`.distributions`), so a policy can move between the two.  The weights
+are how IWR and SIRIUS re-weight intervention samples; plain BC passes ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+from flax.training.train_state import TrainState
+
+from .distributions import sample_tanh_gaussian, tanh_gaussian_log_prob
+from .losses import weighted_nll
+from .networks import TanhGaussianActor
+
+
+@dataclass(frozen=True)
+class BCConfig:
+    hidden_dims: tuple[int, ...] = (256, 256, 256)  # as the SAC actor's (Table 4)
+    lr: float = 3e-4
+    batch_size: int = 256
+
+    def __post_init__(self) -> None:
+        if self.lr <= 0:
+            raise ValueError(f"bc.lr: expected a positive learning rate, got {self.lr}")
+        if self.batch_size < 1:
+            raise ValueError(f"bc.batch_size: expected a positive integer, got {self.batch_size}")
+
+
+class BCAgent(struct.PyTreeNode):
+    actor: TrainState
+    rng: jax.Array
+
+    @classmethod
+    def create(cls, seed: int, obs_dim: int, action_dim: int, config: BCConfig = BCConfig()) -> "BCAgent":
+        init_key, rng = jax.random.split(jax.random.PRNGKey(seed))
+        module = TanhGaussianActor(config.hidden_dims, action_dim)
+        params = module.init(init_key, jnp.zeros((1, obs_dim)))["params"]
+        actor = TrainState.create(apply_fn=module.apply, params=params, tx=optax.adam(config.lr))
+        return cls(actor=actor, rng=rng)
+
+    @jax.jit
+    def sample_actions(self, observations):
+        rng, key = jax.random.split(self.rng)
+        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, observations)
+        actions, _ = sample_tanh_gaussian(key, means, log_stds)
+        return actions, self.replace(rng=rng)
+
+    @jax.jit
+    def eval_actions(self, observations):
+        means, _ = self.actor.apply_fn({"params": self.actor.params}, observations)
+        return jnp.tanh(means)
+
+    @jax.jit
+    def update(self, batch):
+        """One gradient step on ``batch`` (observations, actions and, optionally, weights)."""
+        weights = batch.get("weights", jnp.ones(batch["actions"].shape[0]))
+
+        def loss_fn(params):
+            means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
+            log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
+            return weighted_nll(log_probs, weights), jnp.mean(jnp.abs(jnp.tanh(means) - batch["actions"]))
+
+        (loss, abs_error), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
+        return self.replace(actor=self.actor.apply_gradients(grads=grads)), {"bc_nll": loss, "bc_abs_error": abs_error}

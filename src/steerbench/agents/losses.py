@@ -1,0 +1,51 @@
+"""Pure loss pieces of the learners, each unit-tested on tiny inputs (tests/test_sac.py)."""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+
+def td_target(rewards, masks, next_qs, next_log_probs, temperature, discount, backup_entropy, clip=None):
+    """r + gamma * mask * (min over the chosen members of Q'(s', a') - [alpha log pi(a'|s')]), clipped to ``clip``.
+
+    ``next_qs`` is (members, batch), already restricted to the random subset.
+    """
+    next_q = jnp.min(next_qs, axis=0)
+    if backup_entropy:
+        next_q = next_q - temperature * next_log_probs
+    targets = rewards + discount * masks * next_q
+    if clip is not None:
+        targets = jnp.clip(targets, clip[0], clip[1])
+    return targets
+
+
+def critic_loss(predicted_qs, targets):
+    """Mean squared TD error, averaged over the ensemble: (members, batch) vs (batch,)."""
+    return jnp.mean((predicted_qs - targets[None, :]) ** 2)
+
+
+def actor_loss(log_probs, qs, temperature):
+    """E[alpha log pi(a|s) - mean over the ensemble of Q(s, a)]."""
+    return jnp.mean(temperature * log_probs - jnp.mean(qs, axis=0))
+
+
+def bc_loss(policy_actions, demo_actions):
+    """Mean squared error between the policy's deterministic actions and the demos' (clipped to [-1, 1])."""
+    return jnp.mean((policy_actions - jnp.clip(demo_actions, -1.0, 1.0)) ** 2)
+
+
+def bc_weight_at(step, weight: float, decay_steps: int):
+    """The behaviour-cloning weight after ``step`` actor updates: linear decay to 0 over ``decay_steps``."""
+    if decay_steps == 0:
+        return jnp.asarray(weight, jnp.float32)
+    return weight * jnp.clip(1.0 - step / decay_steps, 0.0, 1.0)
+
+
+def temperature_loss(temperature, entropy, target_entropy):
+    """alpha * (H - H_target): the gradient lowers alpha when entropy exceeds its target."""
+    return temperature * (entropy - target_entropy)
+
+
+def weighted_nll(log_probs, weights):
+    """Weighted mean of -log pi(a|s): behaviour cloning of a Gaussian policy, rows weighted (0 ignores a row)."""
+    return -jnp.sum(weights * log_probs) / jnp.maximum(jnp.sum(weights), 1e-8)

@@ -1,0 +1,58 @@
+"""The behaviour-cloning learner: it fits labelled actions, weights decide what counts, and it shares the SAC actor."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from steerbench.agents.bc import BCAgent, BCConfig
+from steerbench.agents.losses import weighted_nll
+from steerbench.agents.sac import SACAgent, SACConfig
+
+
+def dataset(n=256, seed=0):
+    rng = np.random.default_rng(seed)
+    obs = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+    actions = np.tanh(obs[:, :2] * 0.8).astype(np.float32)
+    return {"observations": jnp.asarray(obs), "actions": jnp.asarray(actions)}
+
+
+def test_weighted_nll_on_tiny_inputs():
+    log_probs = jnp.array([-1.0, -3.0, -5.0])
+    assert float(weighted_nll(log_probs, jnp.ones(3))) == pytest.approx(3.0)
+    assert float(weighted_nll(log_probs, jnp.array([1.0, 1.0, 0.0]))) == pytest.approx(2.0)
+    assert float(weighted_nll(log_probs, jnp.array([3.0, 1.0, 0.0]))) == pytest.approx(1.5)
+
+
+def test_bc_fits_the_labelled_actions():
+    batch = dataset()
+    agent = BCAgent.create(0, 3, 2, BCConfig(hidden_dims=(32, 32), lr=3e-3))
+    first_error = float(jnp.mean(jnp.abs(agent.eval_actions(batch["observations"]) - batch["actions"])))
+    for _ in range(300):
+        agent, info = agent.update(batch)
+    final_error = float(jnp.mean(jnp.abs(agent.eval_actions(batch["observations"]) - batch["actions"])))
+    assert final_error < 0.05 < first_error
+    assert float(info["bc_abs_error"]) == pytest.approx(final_error, abs=0.02)
+
+
+def test_rows_of_weight_zero_do_not_change_the_update():
+    batch = dataset(64)
+    noisy = {**batch, "actions": batch["actions"].at[:32].set(-batch["actions"][:32])}
+    weights = jnp.concatenate([jnp.zeros(32), jnp.ones(32)])
+    agent = BCAgent.create(1, 3, 2, BCConfig(hidden_dims=(16,)))
+    a, _ = agent.update({**batch, "weights": weights})
+    b, _ = agent.update({**noisy, "weights": weights})
+    for x, y in zip(jax.tree_util.tree_leaves(a.actor.params), jax.tree_util.tree_leaves(b.actor.params)):
+        np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7)
+
+
+def test_the_bc_actor_has_the_sac_actor_s_shape():
+    bc = BCAgent.create(0, 3, 2, BCConfig(hidden_dims=(16, 16)))
+    sac = SACAgent.create(0, 3, 2, SACConfig(hidden_dims=(16, 16), num_qs=2))
+    shapes = lambda tree: jax.tree_util.tree_map(lambda x: x.shape, tree)  # noqa: E731
+    assert shapes(bc.actor.params) == shapes(sac.actor.params)
+
+
+def test_bad_bc_settings_are_named():
+    with pytest.raises(ValueError, match="bc.lr"):
+        BCConfig(lr=0.0)
