@@ -12,12 +12,13 @@ from steerbench.envs.point_mass import PointMassEnv, point_mass_demos
 from steerbench.experts.train import (
     ExpertConfig,
     ExpertTrainer,
-    discounted_returns,
     measure_selection,
     select_checkpoints,
     settings_compatible,
     write_selection,
 )
+
+from steerbench.runs.evaluation import discounted_returns
 
 from conftest import TINY_SAC, quiet, tiny_config
 

@@ -27,7 +27,8 @@ import pandas as pd
 from ..agents.sac import SACAgent
 from ..config import dataclass_from_mapping
 from ..envs.tasks import ACTION_DIMS, EnvConfig, obs_key_dims
-from .train import ExpertConfig, agent_from_checkpoint
+from ..runs.checkpoint import agent_from_checkpoint
+from .train import ExpertConfig
 from ..errors import InputError
 
 V_SAMPLES = 16  # actions per state in the Monte-Carlo estimate of V*

@@ -28,14 +28,10 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import InputError
-from .train import (
-    ExpertConfig,
-    agent_from_checkpoint,
-    atomic_write_bytes,
-    checkpoint_bytes,
-    evaluate,
-    write_selection,
-)
+from ..fileio import atomic_write_bytes
+from ..runs.checkpoint import agent_from_checkpoint, checkpoint_bytes
+from ..runs.evaluation import evaluate
+from .train import ExpertConfig, write_selection
 
 STAGE_COUNT = 6  # checkpoints kept per shipped expert, spanning its learning curve (pi* and pi_h among them)
 

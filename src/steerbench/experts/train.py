@@ -52,6 +52,8 @@ from ..config import job_from_settings
 from ..errors import InputError
 from ..envs.tasks import EnvConfig
 from ..fileio import atomic_write_bytes
+from ..runs.checkpoint import checkpoint_bytes
+from ..runs.evaluation import evaluate
 
 EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
 
@@ -105,97 +107,10 @@ class ExpertConfig:
 # -- small pieces ------------------------------------------------------------------
 
 
-def checkpoint_bytes(agent: SACAgent, with_critic: bool = True) -> bytes:
-    """What an expert checkpoint keeps: the actor's parameters and, unless ``with_critic`` is off, the critics'.
-
-    Optimiser states and target networks are training state (``state.pkl``),
-    not part of an expert: leaving them out makes a checkpoint a quarter of
-    the agent's size, small enough to ship.
-    """
-    state = {"actor": agent.actor.params}
-    if with_critic:
-        state["critic"] = agent.critic.params
-    return serialization.msgpack_serialize(serialization.to_state_dict(state))
-
-
-def agent_from_checkpoint(template: SACAgent, data: bytes, where: str = "checkpoint") -> SACAgent:
-    """``template`` with the actor (and, if the checkpoint has them, the critics) of a saved checkpoint."""
-    try:
-        state = serialization.msgpack_restore(data)
-        agent = template.replace(actor=template.actor.replace(
-            params=serialization.from_state_dict(template.actor.params, state["actor"])))
-        if "critic" in state:
-            agent = agent.replace(critic=agent.critic.replace(
-                params=serialization.from_state_dict(template.critic.params, state["critic"])))
-    except (KeyError, ValueError, TypeError) as error:
-        raise InputError(f"{where}: not an expert checkpoint of this network shape ({error})") from None
-    return agent
-
-
 def buffer_from_transitions(transitions: Transitions, capacity: int | None = None) -> ReplayBuffer:
     buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1], capacity or len(transitions))
     buffer.insert_transitions(transitions)
     return buffer
-
-
-def evaluate(agent: SACAgent, env, episodes: int, seed: int) -> dict:
-    """The deterministic policy alone on ``episodes`` seeded episodes, with the critic's calibration.
-
-    Calibration compares Q(s_t, pi(s_t)) with the discounted return actually
-    observed from s_t, sum_k gamma^k r_{t+k}, over every step of every
-    episode: ``q_bias`` is the mean difference (positive: optimistic),
-    ``q_abs_error`` its mean absolute value.  Q of a whole episode is computed
-    in one call, padded to the horizon so that it compiles once.
-    """
-    discount = agent.config.discount
-    successes, returns, lengths, q_first, errors = [], [], [], [], []
-    for j in range(episodes):
-        obs, _ = env.reset(seed=seed + j)
-        observations, actions, rewards = [], [], []
-        while True:
-            action = np.asarray(agent.eval_actions(obs[None]))[0]
-            observations.append(obs)
-            actions.append(action)
-            obs, reward, terminated, truncated, info = env.step(action)
-            rewards.append(reward)
-            if terminated or truncated:
-                break
-        q = episode_q_values(agent, np.asarray(observations), np.asarray(actions), env.horizon)
-        observed = discounted_returns(np.asarray(rewards), discount)
-        errors.append(q - observed)
-        q_first.append(q[0])
-        successes.append(bool(info["success"]))
-        returns.append(float(np.sum(rewards)))
-        lengths.append(len(rewards))
-    errors = np.concatenate(errors)
-    return {
-        "success_rate": float(np.mean(successes)),
-        "return": float(np.mean(returns)),
-        "episode_length": float(np.mean(lengths)),
-        "q_mean": float(np.mean(q_first)),
-        "q_bias": float(np.mean(errors)),
-        "q_abs_error": float(np.mean(np.abs(errors))),
-    }
-
-
-def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
-    """G_t = sum_k discount^k r_{t+k} for every t of one episode."""
-    returns = np.zeros(len(rewards))
-    running = 0.0
-    for t in range(len(rewards) - 1, -1, -1):
-        running = rewards[t] + discount * running
-        returns[t] = running
-    return returns
-
-
-def episode_q_values(agent: SACAgent, observations: np.ndarray, actions: np.ndarray, pad_to: int) -> np.ndarray:
-    """Ensemble-mean Q of one episode's (s_t, a_t), padded to ``pad_to`` rows so jit sees one shape."""
-    n = len(observations)
-    size = max(pad_to, n)
-    obs = np.zeros((size, observations.shape[1]), np.float32)
-    act = np.zeros((size, actions.shape[1]), np.float32)
-    obs[:n], act[:n] = observations, actions
-    return np.asarray(agent.q_values(obs, act)).mean(axis=0)[:n]
 
 
 def bc_warmstart(
