@@ -96,7 +96,10 @@ humans:                  # when and how people take over: intervention data, gat
       square: null
     participant: null    # participant label for the rows of an imported HDF5 (null: "imported")
   recompute_data: false  # false: where the repository ships the signals tables (shipped/<scale>/humans/), use them
-  gates:                 # each gating model's parameters before fitting; runs use the fitted ones (humans/fitted.json)
+  parameters: fitted     # the gate parameters of simulated humans in runs: fitted (humans/fitted.json, from the data)
+                         # or config (the `gates` block below, e.g. the paper's Table 4); takeover lengths always
+                         # come from the data (fitted.json)
+  gates:                 # each gating model's parameters when `parameters: config` (and its defaults in the code)
     stagnation: {k: 9, delta: -0.158, alpha: 0.599, beta: 0.0}  # the paper's fit (Table 4); beta is not given there
     perfect_expert: {k: 9, delta: -0.158, alpha: 0.599, beta: 0.0}  # stagnation timing, pi* correcting
     q_value: {threshold: 0.1, flip: 0.0}           # Q*(s,pi*(s)) - Q*(s,a_pi) > threshold (RLIF)
@@ -104,7 +107,7 @@ humans:                  # when and how people take over: intervention data, gat
     random: {rate: 0.02}                           # per-step takeover probability
     boltzmann: {cost: 0.05, temperature: 0.02}     # sigmoid((Q*(s,pi*(s)) - Q*(s,a_pi) - cost) / temperature)
     probit: {c: 0.05, sigma: 0.05}                 # Phi((Q*(s,pi_h(s)) - Q*(s,a_pi) - c) / sigma)
-  action_noise: 0.0      # std of Gaussian noise on a simulated human's corrective actions
+  action_noise: 0.0      # std of Gaussian noise on a simulated human's corrective actions (pi_h or pi*)
   panel:                 # the synthetic panel (src/steerbench/humans/panel.py): simulated participants, not people
     participants: 4      # the paper's study had four
     seed: 0              # draws each participant's traits and seeds their episodes

@@ -117,11 +117,26 @@ def test_the_generating_gate_wins_on_its_own_data():
     f1 = {name: entry["simulated"]["f1"] for name, entry in fit["gates"].items()}
     assert f1["stagnation"] > f1["random"] and f1["stagnation"] > f1["q_value"]
     assert [fold["held_out"] for fold in fit["gates"]["stagnation"]["folds"]] == ["can", "lift"]
+    for fold in fit["gates"]["stagnation"]["folds"]:  # each fold is fitted on the other task alone
+        (other,) = [t for t in tables if t != fold["held_out"]]
+        alone = fit_gate("stagnation", Prepared.from_table(tables[other], 2), FitConfig(onset_tolerance=2))
+        assert fold["params"] == pytest.approx(alone.simulated.params(), abs=1e-6)  # stored to 6 decimals
     assert fit["gates"]["stagnation"]["evaluation"] == "leave-one-task-out"
+
+
+def test_calibration_of_a_choice_model_searches_the_configured_grid():
+    truth = make_gate("probit", {"c": 0.9, "sigma": 0.3})
+    table = simulate_gate_table(truth, episodes=40, seed=4)
+    data = Prepared.from_table(table, 0)
+    grid = {"c": [0.3, 0.9, 1.5]}
+    fit = fit_gate("probit", data, FitConfig(onset_tolerance=0, grids={"probit": grid}))
+    assert fit.simulated.c in grid["c"] and fit.rule.c in grid["c"]
 
 
 def test_fit_config_refuses_unknown_gates_and_grids():
     with pytest.raises(ValueError, match=r"fit\.gates: unknown gate\(s\) \['oracle'\]"):
         FitConfig(gates=("oracle",))
+    with pytest.raises(ValueError, match=r"fit\.gates: expected at least one gate"):
+        FitConfig(gates=())
     with pytest.raises(ValueError, match=r"fit\.grids\.stagnation: 'alpha' is not a shape parameter"):
         FitConfig(grids={"stagnation": {"alpha": [0.5]}})

@@ -63,7 +63,11 @@ def test_fit_and_figures_from_the_signals(chain, capsys):
     assert rows["model"].tolist() == ["stagnation", "random"]
     assert rows["evaluation"].tolist() == ["in-sample (one task)"] * 2
     fitted = json.loads(fit.read_text())
-    assert fitted["gates"]["stagnation"]["params"]["k"] in (3, 9)
+    from steerbench.humans.fitting import FitConfig, Prepared, fit_gate
+
+    direct = fit_gate("stagnation", Prepared.from_table(pd.read_parquet(signals), 5),
+                      FitConfig(grids={"stagnation": {"k": [3, 9], "delta": [-0.1, 0.0]}}))
+    assert fitted["gates"]["stagnation"]["params"] == pytest.approx(direct.simulated.params(), abs=1e-6)
     assert fitted["segment_lengths"]["quantile"] == 0.75 and fitted["segment_lengths"]["lengths"]
     markdown = (out / "table1.md").read_text()
     assert "synthetic panel" in markdown and "| Ours (stagnation) |" in markdown and "0.141" in markdown

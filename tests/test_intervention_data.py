@@ -489,3 +489,34 @@ def test_import_interventions_writes_our_parquet(sirius_file, tmp_path, capsys):
     assert code == 0
     assert capsys.readouterr().out.startswith(f"{out}: valid, 20 steps (1 pure demonstrations skipped)")
     assert_same_table(read_interventions(out), import_hitl_hdf5(sirius_file[0], "lift", participant="S1"))
+
+
+def test_a_nan_is_named_at_its_row_in_the_file(tmp_path):
+    table = make_table().iloc[::-1].reset_index(drop=True)  # rows out of canonical order
+    table.at[0, "observation"] = np.full(len(table.at[0, "observation"]), np.nan)
+    path = tmp_path / "nan.csv"
+    write_csv(table, path)
+    with pytest.raises(InterventionDataError, match=re.escape(f"{path}: column 'observation': NaN in row 0")):
+        read_interventions(path)
+
+
+def test_groups_that_are_not_demos_are_ignored(tmp_path):
+    path = write_hitl(tmp_path / "masked.hdf5", {"demo_0": demo_arrays(ROBOT_THEN_TWO_TAKEOVERS)})
+    with h5py.File(path, "a") as f:
+        f["data"].create_group("demo_mask")  # robomimic files may carry filter keys beside the demos
+    assert len(import_hitl_hdf5(path, "lift")) == len(ROBOT_THEN_TWO_TAKEOVERS)
+
+
+def test_fitting_says_when_imported_data_hide_the_learner_action_at_onsets(sirius_file):
+    from humans_helpers import simulate_gate_table
+    from steerbench.humans.fitting import FitConfig, fit_all
+    from steerbench.humans.gates import make_gate
+
+    table = simulate_gate_table(make_gate("random", {"rate": 0.05}), episodes=20, seed=0)
+    onsets = table["intervening"] & ~table.groupby("episode")["intervening"].shift(fill_value=False)
+    table.loc[table["intervening"], ["q_policy", "action_diff"]] = np.nan  # what an HDF5 import gives
+    lines = []
+    fit = fit_all({"lift": table}, FitConfig(gates=("action_diff", "stagnation")), log=lambda *a, **k: lines.append(a[0]))
+    assert fit["gates"]["action_diff"]["onsets_without_signals"] == int(onsets.sum()) > 0
+    assert fit["gates"]["stagnation"]["onsets_without_signals"] == 0
+    assert any("action_diff reads ['action_diff'], unknown at" in line for line in lines)

@@ -59,12 +59,14 @@ def test_hand_back_after_enough_visible_gain_or_at_hold_max():
 
 
 def test_each_takeover_draws_its_own_hold_limit():
-    s = supervisor(drop_tolerance=0.05, patience=100, hold_min=2, hold_max=12, handback_gain=1.0)
-    progress = [0.5, 0.3] + [0.3] * 200
+    s = supervisor(drop_tolerance=0.05, patience=2, hold_min=2, hold_max=12, handback_gain=1.0)
+    progress = [0.5, 0.3] + [0.3] * 400
     flags = [d.intervening for d in run(s, progress)]
     starts = [t for t in range(1, len(flags)) if flags[t] and not flags[t - 1]]
     lengths = [next((u for u in range(t, len(flags)) if not flags[u]), len(flags)) - t for t in starts]
-    assert lengths and all(2 <= n <= 12 for n in lengths[:-1])
+    complete = lengths[:-1]
+    assert len(complete) >= 10 and all(2 <= n <= 12 for n in complete)
+    assert len(set(complete)) > 3  # not every takeover at hold_max
 
 
 def test_the_device_saturates_position_and_makes_the_gripper_a_button():

@@ -137,6 +137,25 @@ def test_perfect_expert_corrects_with_pi_star_and_noise_is_seeded(bundle):
     assert not np.allclose(actions[0], bundle.pi_star(obs[None])[0])
 
 
+def test_the_online_gate_matches_the_gate_on_the_whole_episode(bundle):
+    rng = np.random.default_rng(3)
+    obs = rng.normal(size=(30, OBS_DIM)).astype(np.float32)
+    actions = rng.uniform(-1, 1, size=(30, ACT_DIM)).astype(np.float32)
+    gate = make_gate("stagnation", {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1})
+    human = SimulatedHuman(gate, bundle, SegmentLengths((3,)), seed=2)
+    human.reset(0)
+    online = {}
+    for t in range(30):
+        before = human.decisions_made
+        human.decide(obs[t], actions[t])
+        if human.decisions_made > before:  # a decision step (outside a takeover)
+            online[t] = human.last_probability
+    batched = gate.probability({"v_star": compute_signals(bundle, obs, actions, ("v_star",))["v_star"], "t": np.arange(30)})
+    assert any(t < 4 for t in online) and any(t >= 4 for t in online) and len(online) < 30  # it also took over
+    for t, p in online.items():
+        assert p == pytest.approx(batched[t]), t
+
+
 def test_stagnation_human_decides_from_its_history_window(bundle):
     # delta below any possible progress: never fires; above any: always fires once history exists.
     never = SimulatedHuman(make_gate("stagnation", {"k": 3, "delta": -10.0, "alpha": 1.0}), bundle, SegmentLengths((1,)))
@@ -170,3 +189,19 @@ def test_human_models_come_from_the_fitted_file(bundle, tmp_path):
     (tmp_path / "bad.json").write_text('{"gates": {}}')
     with pytest.raises(ValueError, match=r"missing key 'segment_lengths'"):
         load_fit(tmp_path / "bad.json")
+
+
+def test_a_run_s_human_takes_fitted_or_configured_parameters(bundle):
+    from steerbench.config import ConfigError, dataclass_from_mapping
+    from steerbench.humans.models import SimulatedHumanConfig, human_for_run
+
+    fit = {"gates": {"stagnation": {"params": {"k": 4, "delta": -0.05, "alpha": 0.3, "beta": 0.01}}},
+           "segment_lengths": {"lengths": [2, 3]}}
+    paper = {"stagnation": {"k": 9, "delta": -0.158, "alpha": 0.599, "beta": 0.0}}
+    fitted = human_for_run("stagnation", bundle, fit, SimulatedHumanConfig(gates=paper, action_noise=0.1))
+    configured = human_for_run("stagnation", bundle, fit, SimulatedHumanConfig(parameters="config", gates=paper))
+    assert (fitted.gate.k, fitted.action_noise) == (4, 0.1)
+    assert (configured.gate.k, configured.gate.alpha) == (9, 0.599)
+    assert configured.lengths.lengths == (2, 3)  # lengths come from the data either way
+    with pytest.raises(ConfigError, match=r"humans\.parameters: expected 'fitted' or 'config'"):
+        dataclass_from_mapping(SimulatedHumanConfig, {"parameters": "paper"}, "humans")

@@ -236,7 +236,7 @@ def cmd_collect_interventions(args: argparse.Namespace) -> int:
     table = collect_interventions(env, policy, supervisor, args.episodes, args.seed, args.task, args.participant,
                                   learner_step=policy.step, on_step=real_time(env_config.control_freq))
     write_interventions(table, args.out)
-    print(f"wrote {args.out}: {args.episodes} episodes, {len(table)} steps", flush=True)
+    print(f"wrote {args.out}: {table['episode'].nunique()} episodes, {len(table)} steps", flush=True)
     return 0
 
 

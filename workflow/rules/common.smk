@@ -112,9 +112,10 @@ def shipped_signals(scale, task):
 
 
 def signals_file(task):
-    """One task's signals table at this scale: the shipped one (panel data, unless recomputing), else the DAG's."""
+    """One task's signals table at this scale: the shipped one (panel data on the shipped expert), else the DAG's."""
     shipped = shipped_signals(SCALE, task)
-    if shipped and HUMANS["data"]["source"] == "panel" and not HUMANS["recompute_data"]:
+    # The shipped V* and Q* are the shipped expert's: a retrained expert needs its own.
+    if shipped and shipped_expert(task) and HUMANS["data"]["source"] == "panel" and not HUMANS["recompute_data"]:
         return shipped
     return f"{RESULTS}/humans/signals/{task}.parquet"
 

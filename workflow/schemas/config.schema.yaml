@@ -157,6 +157,7 @@ $defs:
               square: {type: [string, "null"]}
           participant: {type: [string, "null"]}
       recompute_data: {type: boolean}
+      parameters: {type: string, enum: [fitted, config]}
       gates:
         type: object
         additionalProperties: false
@@ -271,7 +272,7 @@ properties:
   humans:
     allOf:
       - {$ref: "#/$defs/humans"}
-      - required: [tasks, data, recompute_data, gates, action_noise, panel, fit, collect]
+      - required: [tasks, data, recompute_data, parameters, gates, action_noise, panel, fit, collect]
   figures:
     type: object
     additionalProperties: false

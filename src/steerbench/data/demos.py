@@ -28,6 +28,7 @@ mode, versions) lives under ``env_args["steerbench"]``; files without it
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -99,7 +100,7 @@ def write_demos(path: str | Path, episodes: Sequence[dict], env_args: dict) -> N
 
 def demo_names(data: h5py.Group) -> list[str]:
     """``demo_<i>`` groups in numeric order (robomimic's own files sort this way)."""
-    names = [name for name in data.keys() if name.startswith("demo_")]
+    names = [name for name in data.keys() if re.fullmatch(r"demo_\d+", name)]  # not e.g. demo_mask
     return sorted(names, key=lambda name: int(name.split("_", 1)[1]))
 
 

@@ -122,6 +122,12 @@ def validate_interventions(df: pd.DataFrame, where: str = "<table>") -> pd.DataF
         _fail(where, "episode" if (out["episode"] < 0).any() else "t", "expected values >= 0")
     if (out["learner_step"] < -1).any():
         _fail(where, "learner_step", "expected a step >= 0, or -1 for unknown")
+    executed_nan = out["executed_action"].map(lambda v: bool(np.isnan(v).any())).to_numpy()
+    if executed_nan.any():
+        _fail(where, "executed_action", f"NaN in row {_first_bad(executed_nan)} (only policy_action may be unknown)")
+    observed_nan = out["observation"].map(lambda v: bool(np.isnan(v).any())).to_numpy()
+    if observed_nan.any():
+        _fail(where, "observation", f"NaN in row {_first_bad(observed_nan)}")
     out = out[list(COLUMNS)].sort_values(EPISODE_KEY + ["t"], kind="stable").reset_index(drop=True)
     groups = out.groupby(EPISODE_KEY, sort=False)
     expected_t = groups.cumcount().to_numpy()
@@ -134,12 +140,6 @@ def validate_interventions(df: pd.DataFrame, where: str = "<table>") -> pd.DataF
         varying = groups[column].nunique() > 1
         if varying.any():
             _fail(where, column, f"must be constant within an episode; episode {varying[varying].index[0]} varies")
-    executed_nan = out["executed_action"].map(lambda v: bool(np.isnan(v).any())).to_numpy()
-    if executed_nan.any():
-        _fail(where, "executed_action", f"NaN in row {_first_bad(executed_nan)} (only policy_action may be unknown)")
-    observed_nan = out["observation"].map(lambda v: bool(np.isnan(v).any())).to_numpy()
-    if observed_nan.any():
-        _fail(where, "observation", f"NaN in row {_first_bad(observed_nan)}")
     return out
 
 

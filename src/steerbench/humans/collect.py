@@ -26,6 +26,7 @@ import pandas as pd
 
 from ..data.interventions import validate_interventions
 from .mixture import MixedStep, RolloutMixture, Supervisor
+from ..errors import InputError
 
 Policy = Callable[[np.ndarray], np.ndarray]
 StepHook = Callable[[int, int, MixedStep], None]  # (episode, t, routed step), after env.step
@@ -53,7 +54,7 @@ def collect_interventions(
     raised again.
     """
     if episodes < 1:
-        raise ValueError(f"episodes: expected a positive count, got {episodes}")
+        raise InputError(f"episodes: expected a positive count, got {episodes}")
     mixture = RolloutMixture(supervisor)
     rows: list[dict[str, Any]] = []
     for episode in range(episodes):
@@ -138,8 +139,8 @@ def policy_from_expert(expert_dir: str | Path, stage: str | int = "pi_h") -> Sta
     try:
         step = int(stage)
     except ValueError:
-        raise ValueError(f"stage: expected pi_h, pi_star or a checkpoint step, got {stage!r}") from None
+        raise InputError(f"stage: expected pi_h, pi_star or a checkpoint step, got {stage!r}") from None
     stages = {int(entry["step"]): entry for entry in bundle.stages()}
     if step not in stages:
-        raise ValueError(f"{expert_dir}: no stage at step {step}; its stages are {sorted(stages)}")
+        raise InputError(f"{expert_dir}: no stage at step {step}; its stages are {sorted(stages)}")
     return StagePolicy(bundle.load_stage(stages[step]["checkpoint"]), step, bundle.env)

@@ -45,7 +45,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..envs.tasks import ACTION_DIMS
-from ..errors import SteerbenchError
+from ..errors import InputError, SteerbenchError
 from .mixture import Decision
 
 STUDY_ACTION_DIM = 4  # [dx, dy, dz, gripper]: the paper's human study
@@ -120,7 +120,7 @@ class DeviceSupervisor:
         if action_mode not in ACTION_DIMS:
             raise ValueError(f"action_mode: expected one of {sorted(ACTION_DIMS)}, got {action_mode!r}")
         if release_steps < 0:
-            raise ValueError(f"release_steps: expected >= 0, got {release_steps}")
+            raise InputError(f"release_steps: expected >= 0, got {release_steps}")
         self.device = device
         self.action_mode = action_mode
         self.release_steps = release_steps
@@ -221,7 +221,7 @@ def open_device(kind: str, env, pos_sensitivity: float = 1.0, rot_sensitivity: f
     missing display when the driver cannot start.
     """
     if kind not in DEVICE_MODULES:
-        raise ValueError(f"device: expected one of {sorted(DEVICE_MODULES)}, got {kind!r}")
+        raise InputError(f"device: expected one of {sorted(DEVICE_MODULES)}, got {kind!r}")
     module_name, class_name = DEVICE_MODULES[kind]
     try:
         # robosuite.devices prints a notice when the SpaceMouse driver cannot load; ours says more.

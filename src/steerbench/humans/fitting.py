@@ -56,6 +56,8 @@ class FitConfig:
     grids: dict = field(default_factory=dict)  # {gate: {param: [values]}}; unset: each gate's default_grid
 
     def __post_init__(self) -> None:
+        if not self.gates:
+            raise ValueError("fit.gates: expected at least one gate")
         if self.onset_tolerance < 0:
             raise ValueError(f"fit.onset_tolerance: expected steps >= 0, got {self.onset_tolerance}")
         unknown = sorted(set(self.gates) - set(GATES))
@@ -136,7 +138,7 @@ def fit_gate(name: str, data: Prepared, config: FitConfig, base_params: dict | N
         f1 = rule_counts(data.index, candidate.condition(data.sig)).f1
         if f1 > best_f1:  # strictly: ties keep the earlier grid point, so the fit is deterministic
             best, best_f1 = candidate, f1
-    return GateFit(best, best.calibrated(data.sig, data.index.onsets, data.index.candidates), best_f1)
+    return GateFit(best, best.calibrated(data.sig, data.index.onsets, data.index.candidates, grid), best_f1)
 
 
 def score_gate(fit: GateFit, data: Prepared) -> tuple[OnsetCounts, OnsetCounts | None]:
@@ -173,7 +175,14 @@ def fit_all(tables: dict[str, pd.DataFrame], config: FitConfig, log=print) -> di
         if not held_out:  # one task: nothing to hold out, so say that the scores are in-sample
             simulated, rule = score_gate(final, everything)
             rule = rule or OnsetCounts()
+        # Imported HITL files do not record the learner's action during a takeover, so gates that read
+        # it (q_policy, action_diff) cannot fire at those onsets: count them, so a table says so.
+        blind = np.zeros(len(everything.index.onsets), dtype=bool)
+        for signal in GATES[name].signals:
+            blind |= np.isnan(everything.sig[signal])
+        blind_onsets = int(np.sum(blind & everything.index.onsets))
         entry = {
+            "onsets_without_signals": blind_onsets,
             "params": jsonable_params(final.simulated),  # what simulated humans use
             "rule_params": jsonable_params(final.rule),
             "evaluation": "leave-one-task-out" if held_out else "in-sample (one task)",
@@ -185,6 +194,10 @@ def fit_all(tables: dict[str, pd.DataFrame], config: FitConfig, log=print) -> di
         result["gates"][name] = entry
         log(f"[fit] {name}: precision {simulated.precision:.3f} recall {simulated.recall:.3f} f1 {simulated.f1:.3f} "
             f"params {entry['params']}", flush=True)
+        if blind_onsets:
+            log(f"[fit] warning: {name} reads {list(GATES[name].signals)}, unknown at {blind_onsets} of "
+                f"{int(everything.index.onsets.sum())} onsets (no learner action logged there); it cannot predict those",
+                flush=True)
     return result
 
 
@@ -214,6 +227,7 @@ def table1(fit: dict) -> pd.DataFrame:
                 "params": json.dumps(entry["params"], sort_keys=True),
                 "rule_params": json.dumps({k: entry["rule_params"][k] for k in GATES[name].shape_params}, sort_keys=True),
                 "evaluation": entry["evaluation"],
+                "onsets_without_signals": entry.get("onsets_without_signals", 0),
             }
         )
     return pd.DataFrame(rows)

@@ -15,6 +15,7 @@ parameters and takeover lengths reach them through the DAG
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
@@ -50,6 +51,30 @@ def fitted_gate(name: str, fit: dict, where: str = "fitted.json"):
     if source not in fit["gates"]:
         raise InputError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])})")
     return make_gate(name, fit["gates"][source]["params"])
+
+
+@dataclass(frozen=True)
+class SimulatedHumanConfig:
+    """The part of ``humans:`` that decides how a simulated human is built for a run."""
+
+    parameters: str = "fitted"  # fitted: the gate's parameters from fitted.json; config: those of `gates` below
+    gates: dict = field(default_factory=dict)  # humans.gates: {gate: {param: value}} (e.g. the paper's Table 4)
+    action_noise: float = 0.0  # std of Gaussian noise on the corrective actions
+
+    def __post_init__(self) -> None:
+        if self.parameters not in ("fitted", "config"):
+            raise ValueError(f"humans.parameters: expected 'fitted' or 'config', got {self.parameters!r}")
+        if self.action_noise < 0:
+            raise ValueError(f"humans.action_noise: expected a standard deviation >= 0, got {self.action_noise}")
+
+
+def human_for_run(name: str, bundle, fit: dict, config: SimulatedHumanConfig, seed: int = 0, **panel_args):
+    """The supervisor a run uses: its gate's parameters fitted or from config, lengths always from the data."""
+    if config.parameters == "config" and name in GATES:
+        gate = make_gate(name, config.gates.get(name, {}))
+        lengths = SegmentLengths(tuple(int(x) for x in fit["segment_lengths"]["lengths"]))
+        return SimulatedHuman(gate, bundle, lengths, seed=seed, action_noise=config.action_noise)
+    return simulated_human(name, bundle, fit, seed=seed, action_noise=config.action_noise, **panel_args)
 
 
 def simulated_human(name: str, bundle, fit: dict, seed: int = 0, action_noise: float = 0.0, env=None,

@@ -16,8 +16,8 @@ to panel data is a test and not a round trip.  A participant:
 - **perceives it noisily and late**: Gaussian noise, a low-pass filter
   (``perception_smoothing``) and a reaction delay (it acts on what it saw
   ``reaction_delay`` steps ago);
-- **has patience**: it takes over when its perceived progress has not beaten
-  its best by ``min_improvement`` for ``patience`` steps, or at once after a
+- **has patience**: it takes over once its perceived progress has not beaten
+  its best by ``min_improvement`` for more than ``patience`` steps, or at once after a
   perceived drop of ``drop_tolerance`` (the object falls, the arm wanders off);
 - **lapses**: now and then it looks away for ``lapse_steps`` steps;
 - **corrects through a noisy device**: the operator policy (pi_h, the 50-70 %
@@ -25,7 +25,7 @@ to panel data is a test and not a round trip.  A participant:
   smoothing and per-axis saturation, the gripper as a button (open/closed);
 - **sometimes steers to its own solution** (Section 4.3): with ``style_prob``
   per takeover it pushes the hand off toward its preferred side by
-  ``style_offset`` for the first half of the correction;
+  ``style_offset`` for the first ``hold_min`` steps of the correction;
 - **hands back** once its correction has raised perceived progress by
   ``handback_gain`` (and it has held at least ``hold_min`` steps), or when it
   tires of correcting: after a limit drawn per takeover between ``hold_min``

@@ -22,6 +22,7 @@ import seaborn as sns
 
 from ..analysis.progress import segment_progress
 from ..data.interventions import EPISODE_KEY, runs_of_true
+from ..humans.signals import SIGNALS
 from .common import footnote, save_figure
 from ..errors import InputError
 
@@ -29,11 +30,20 @@ TASK_ORDER = ("lift", "can", "square")
 FIG4_PREFERRED = ("can", "square")
 
 
+SIGNAL_TABLE_COLUMNS = (*EPISODE_KEY, "t", "intervening", "learner_step", "episode_success", "source", *SIGNALS, "discount")
+
+
 def read_signals(paths: dict[str, str | Path]) -> pd.DataFrame:
+    """Signals tables (``steerbench human-signals``), checked for every column the fit and the figures read."""
     frames = []
     for task, path in paths.items():
-        table = pd.read_parquet(path)
-        for column in ("v_star", "intervening", "t", "discount"):
+        if not Path(path).is_file():
+            raise InputError(f"{path}: no such signals table")
+        try:
+            table = pd.read_parquet(path)
+        except Exception as error:  # pyarrow raises many types for a file that is not Parquet
+            raise InputError(f"{path}: not readable as Parquet ({error})") from None
+        for column in SIGNAL_TABLE_COLUMNS:
             if column not in table.columns:
                 raise InputError(f"{path}: missing column {column!r}; expected a signals table (steerbench human-signals)")
         if set(table["task"]) != {task}:

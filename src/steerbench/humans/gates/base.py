@@ -99,8 +99,13 @@ class Gate:
         """Candidate values of each shape parameter (config: humans.fit.grids.<name>)."""
         return {}
 
-    def calibrated(self, sig: dict[str, np.ndarray], onsets: np.ndarray, candidates: np.ndarray) -> "Gate":
-        """This gate with its rate parameters fitted to the onsets (at the decision steps ``candidates``)."""
+    def calibrated(self, sig: dict[str, np.ndarray], onsets: np.ndarray, candidates: np.ndarray,
+                   grid: dict[str, list] | None = None) -> "Gate":
+        """This gate with its rate parameters fitted to the onsets (at the decision steps ``candidates``).
+
+        ``grid`` is the fit's grid of shape parameters (config ``humans.fit.grids``), for the gates
+        that calibrate a threshold together with their noise.
+        """
         return self
 
     def params(self) -> dict:
@@ -119,7 +124,7 @@ class TwoRateGate(Gate):
     def probability(self, sig: dict[str, np.ndarray]) -> np.ndarray:
         return np.where(self.condition(sig), self.alpha, self.beta)
 
-    def calibrated(self, sig, onsets, candidates) -> "Gate":
+    def calibrated(self, sig, onsets, candidates, grid=None) -> "Gate":
         holds = self.condition(sig)
         return self.replace(
             alpha=bernoulli_rate(onsets, candidates & holds), beta=bernoulli_rate(onsets, candidates & ~holds)
@@ -149,7 +154,7 @@ class ChoiceGate(Gate):
 
     threshold_field: ClassVar[str]
     noise_field: ClassVar[str]
-    noise_grid: ClassVar[tuple[float, ...]] = tuple(float(x) for x in np.geomspace(1e-3, 1.0, 25))
+    noise_grid: ClassVar[tuple[float, ...]] = tuple(float(x) for x in np.geomspace(1e-3, 2.0, 28))
 
     def __post_init__(self) -> None:
         check_positive(f"{self.name}.{self.noise_field}", getattr(self, self.noise_field))
@@ -168,11 +173,12 @@ class ChoiceGate(Gate):
         z = (self.score(sig) - getattr(self, self.threshold_field)) / getattr(self, self.noise_field)
         return self.link(np.clip(np.nan_to_num(z, nan=-50.0), -50.0, 50.0))
 
-    def calibrated(self, sig, onsets, candidates) -> "ChoiceGate":
+    def calibrated(self, sig, onsets, candidates, grid=None) -> "ChoiceGate":
         sub = {name: value[candidates] for name, value in sig.items()}
+        thresholds = (grid or self.default_grid())[self.threshold_field]
         options = [
             self.replace(**{self.threshold_field: threshold, self.noise_field: noise})
-            for threshold in self.default_grid()[self.threshold_field]
+            for threshold in thresholds
             for noise in self.noise_grid
         ]
         return options[best_by_likelihood([g.probability(sub) for g in options], onsets[candidates])]

@@ -41,4 +41,5 @@ class BoltzmannGate(ChoiceGate):
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:
-        return {"cost": [round(0.01 * i, 2) for i in range(-10, 51)]}
+        # Value gaps lie in [-1, 1]; thresholds up to 2 let likelihood say "rarely, whatever the gap".
+        return {"cost": [round(0.02 * i, 2) for i in range(-5, 101)]}

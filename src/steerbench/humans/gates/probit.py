@@ -39,4 +39,5 @@ class ProbitGate(ChoiceGate):
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:
-        return {"c": [round(0.01 * i, 2) for i in range(-10, 51)]}
+        # Value gaps lie in [-1, 1]; thresholds up to 2 let likelihood say "rarely, whatever the gap".
+        return {"c": [round(0.02 * i, 2) for i in range(-5, 101)]}

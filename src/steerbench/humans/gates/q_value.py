@@ -36,12 +36,12 @@ class QValueGate(Gate):
     def probability(self, sig: dict[str, np.ndarray]) -> np.ndarray:
         return np.where(self.condition(sig), 1.0 - self.flip, self.flip)
 
-    def calibrated(self, sig, onsets, candidates) -> "QValueGate":
+    def calibrated(self, sig, onsets, candidates, grid=None) -> "QValueGate":
         # One noise level for both sides of the rule, so threshold and flip are fitted together by
         # likelihood: with the F1-best threshold alone an uninformative rule ("always") would force
         # a flip above 0.5.  For a given threshold the best flip is the rule's disagreement rate.
         options = []
-        for threshold in self.default_grid()["threshold"]:
+        for threshold in (grid or self.default_grid())["threshold"]:
             rule = self.replace(threshold=threshold)
             holds = rule.condition(sig)[candidates]
             disagree = float(np.mean(holds != onsets[candidates])) if candidates.any() else 0.0
@@ -51,4 +51,4 @@ class QValueGate(Gate):
 
     @classmethod
     def default_grid(cls) -> dict[str, list]:
-        return {"threshold": [round(0.01 * i, 2) for i in range(0, 51)]}
+        return {"threshold": [round(0.02 * i, 2) for i in range(0, 51)]}  # value gaps lie in [-1, 1]

@@ -30,5 +30,5 @@ class RandomGate(Gate):
     def probability(self, sig: dict[str, np.ndarray]) -> np.ndarray:
         return np.full(len(sig["t"]), self.rate)
 
-    def calibrated(self, sig, onsets, candidates) -> "RandomGate":
+    def calibrated(self, sig, onsets, candidates, grid=None) -> "RandomGate":
         return self.replace(rate=bernoulli_rate(onsets, candidates))
