@@ -17,9 +17,10 @@ import optax
 from flax import struct
 from flax.training.train_state import TrainState
 
-from .distributions import sample_tanh_gaussian, tanh_gaussian_log_prob
+from .distributions import tanh_gaussian_log_prob
 from .losses import weighted_nll
 from .networks import TanhGaussianActor
+from .policy import TanhGaussianPolicy
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class BCConfig:
             raise ValueError(f"bc.batch_size: expected a positive integer, got {self.batch_size}")
 
 
-class BCAgent(struct.PyTreeNode):
+class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
     actor: TrainState
     rng: jax.Array
 
@@ -46,18 +47,6 @@ class BCAgent(struct.PyTreeNode):
         params = module.init(init_key, jnp.zeros((1, obs_dim)))["params"]
         actor = TrainState.create(apply_fn=module.apply, params=params, tx=optax.adam(config.lr))
         return cls(actor=actor, rng=rng)
-
-    @jax.jit
-    def sample_actions(self, observations):
-        rng, key = jax.random.split(self.rng)
-        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, observations)
-        actions, _ = sample_tanh_gaussian(key, means, log_stds)
-        return actions, self.replace(rng=rng)
-
-    @jax.jit
-    def eval_actions(self, observations):
-        means, _ = self.actor.apply_fn({"params": self.actor.params}, observations)
-        return jnp.tanh(means)
 
     @jax.jit
     def update(self, batch):

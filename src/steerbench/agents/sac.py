@@ -29,6 +29,7 @@ from flax.training.train_state import TrainState
 from .distributions import sample_tanh_gaussian, tanh_gaussian_log_prob
 from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, td_target, temperature_loss
 from .networks import CriticEnsemble, TanhGaussianActor, Temperature
+from .policy import TanhGaussianPolicy
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,7 @@ class SACConfig:
 # -- the agent --------------------------------------------------------------------
 
 
-class SACAgent(struct.PyTreeNode):
+class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
     actor: TrainState
     critic: TrainState
     target_critic_params: dict
@@ -125,21 +126,7 @@ class SACAgent(struct.PyTreeNode):
             target_entropy=float(target_entropy),
         )
 
-    # -- acting ---------------------------------------------------------------
-
-    @jax.jit
-    def sample_actions(self, observations):
-        """Stochastic actions for exploration; returns the agent with its key advanced."""
-        rng, key = jax.random.split(self.rng)
-        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, observations)
-        actions, _ = sample_tanh_gaussian(key, means, log_stds)
-        return actions, self.replace(rng=rng)
-
-    @jax.jit
-    def eval_actions(self, observations):
-        """The deterministic policy: tanh of the Gaussian's mean."""
-        means, _ = self.actor.apply_fn({"params": self.actor.params}, observations)
-        return jnp.tanh(means)
+    # -- acting (sample_actions, eval_actions: policy.TanhGaussianPolicy) ---------
 
     @jax.jit
     def q_values(self, observations, actions):
