@@ -352,13 +352,17 @@ def _read_signal_tables(pairs: list[str]):
     return {task: read_signals({task: path}) for task, path in paths.items()}
 
 
+def _experts_note(tables: dict) -> str:
+    """Which expert gave each task's V* and Q* (the signals tables record it)."""
+    return "; ".join(f"{task}: {t['expert'].iloc[0]}" for task, t in tables.items() if "expert" in t)
+
+
 def _data_caption(tables: dict, scale: str) -> str:
     import pandas as pd
 
-    signals = pd.concat(tables.values(), ignore_index=True)
-    sources = ", ".join(sorted(set(signals["source"])))
-    experts = "; ".join(f"{task}: {t['expert'].iloc[0]}" for task, t in tables.items() if "expert" in t)
-    return f"scale: {scale}; data: {sources}; experts: {experts}"
+    from .plots.human_analyses import provenance
+
+    return f"scale: {scale}; data: {provenance(pd.concat(tables.values(), ignore_index=True))}; experts: {_experts_note(tables)}"
 
 
 def cmd_fit_humans(args: argparse.Namespace) -> int:
@@ -404,9 +408,8 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
     tables = _read_signal_tables(args.signals)
     signals = pd.concat(tables.values(), ignore_index=True)
-    experts = "; ".join(f"{task}: {t['expert'].iloc[0]}" for task, t in tables.items() if "expert" in t)
     plot = {"fig2": plot_fig2, "fig4": plot_fig4}[args.name]
-    written = plot(signals, Path(args.out).with_suffix(""), args.scale, experts)
+    written = plot(signals, Path(args.out).with_suffix(""), args.scale, _experts_note(tables))
     print("wrote " + " and ".join(str(p) for p in written), flush=True)
     return 0
 

@@ -131,7 +131,8 @@ def signals_arguments(wildcards=None):
 
 def reproduction_signals(wildcards=None):
     """The reproduction's signals tables: shipped at figures.scale, or this run's when that is the scale it runs."""
-    tasks = resolved_config(REPRO)["humans"]["tasks"] or resolved_config(REPRO)["tasks"]
+    reproduction = resolved_config(REPRO)
+    tasks = reproduction["humans"]["tasks"] or reproduction["tasks"]
     paths = {}
     for task in tasks:
         shipped = shipped_signals(REPRO, task)

@@ -136,17 +136,18 @@ def mean_q(agent: SACAgent, observations, actions):
 
 @partial(jax.jit, static_argnames="samples")
 def monte_carlo_value(agent: SACAgent, observations, samples: int):
-    """Mean of Q*(s, a) over ``samples`` actions a ~ pi*(.|s).
-
-    The same ``samples`` standard-normal draws are used for every state
-    (common random numbers), so V*(s) depends on s alone, not on its position
-    in the batch or on the batch's size.
-    """
+    """Mean of Q*(s, a) over ``samples`` actions a ~ pi*(.|s) (:func:`common_random_value`)."""
     means, log_stds = agent.actor.apply_fn({"params": agent.actor.params}, observations)
+    return common_random_value(means, log_stds, lambda actions: agent.q_values(observations, actions).mean(axis=0), samples)
+
+
+def common_random_value(means, log_stds, q, samples: int):
+    """Mean of ``q(a)`` over ``samples`` actions a = tanh(mean + std * eps) of the tanh-Gaussian.
+
+    The same ``samples`` standard-normal draws (key ``V_KEY``) are used for
+    every state (common random numbers), so V*(s) depends on s alone, not on
+    its position in the batch or on the batch's size.  Traced inside jit by
+    :func:`monte_carlo_value` and by the gates' signals.
+    """
     noise = jax.random.normal(jax.random.PRNGKey(V_KEY), (samples, means.shape[-1]))
-
-    def value_of_sample(eps):
-        actions = jnp.tanh(means + jnp.exp(log_stds) * eps)
-        return agent.q_values(observations, actions).mean(axis=0)
-
-    return jax.vmap(value_of_sample)(noise).mean(axis=0)
+    return jax.vmap(lambda eps: q(jnp.tanh(means + jnp.exp(log_stds) * eps)))(noise).mean(axis=0)

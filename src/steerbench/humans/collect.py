@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from ..data.interventions import validate_interventions
+from .episodes import supervised_episode
 from .mixture import MixedStep, RolloutMixture, Supervisor
 from ..errors import InputError
 
@@ -72,30 +73,10 @@ def collect_interventions(
 
 def _supervised_episode(env, policy, mixture, episode_seed, episode, max_steps, on_step, shared, episodes) -> list[dict]:
     """One supervised episode's rows (``shared`` holds the columns that are the same on all of them)."""
-    task, participant = shared["task"], shared["participant"]
-    observation, _ = env.reset(seed=episode_seed)
-    mixture.reset(episode_seed)
-    steps: list[dict[str, Any]] = []
-    success = False
-    while True:
-        observation = np.asarray(observation, dtype=np.float32)
-        routed = mixture.step(observation, np.asarray(policy(observation), dtype=np.float32))
-        next_observation, _, terminated, truncated, info = env.step(routed.executed_action)
-        steps.append({
-            "t": len(steps),
-            "observation": observation.copy(),  # copies: a policy or env may reuse its arrays
-            "policy_action": routed.policy_action.copy(),
-            "executed_action": routed.executed_action.copy(),
-            "intervening": routed.intervening,
-        })
-        if on_step is not None:
-            on_step(episode, len(steps) - 1, routed)
-        success = bool(info.get("success", terminated))
-        observation = next_observation
-        if terminated or truncated or (max_steps is not None and len(steps) >= max_steps):
-            break
+    hook = None if on_step is None else (lambda t, routed: on_step(episode, t, routed))
+    steps, success = supervised_episode(env, policy, mixture, episode_seed, max_steps, hook)
     person_share = np.mean([step["intervening"] for step in steps])
-    print(f"[collect {task} {participant}] episode {episode + 1}/{episodes} (seed {episode_seed}): "
+    print(f"[collect {shared['task']} {shared['participant']}] episode {episode + 1}/{episodes} (seed {episode_seed}): "
           f"{len(steps)} steps, {mixture.takeovers} takeovers ({person_share:.0%} of steps by the person), "
           f"{'success' if success else 'failure'}", flush=True)
     return [{**shared, "episode_success": success, **step} for step in steps]

@@ -127,9 +127,9 @@ class GateFit:
     rule_f1: float
 
 
-def fit_gate(name: str, data: Prepared, config: FitConfig, base_params: dict | None = None) -> GateFit:
+def fit_gate(name: str, data: Prepared, config: FitConfig) -> GateFit:
     """The best-F1 rule for gate ``name`` on ``data``, and that gate with its rates calibrated by likelihood."""
-    base = make_gate(name, base_params)
+    base = make_gate(name)
     grid = config.grid(name)
     params = [p for p in base.shape_params if p in grid]
     best, best_f1 = base, -1.0
@@ -155,18 +155,20 @@ def jsonable_params(gate: Gate) -> dict:
 def fit_all(tables: dict[str, pd.DataFrame], config: FitConfig, log=print) -> dict:
     """Leave-one-task-out evaluation and the final fit on every task, for every gate in ``config.gates``."""
     tasks = sorted(tables)
-    prepared = {task: Prepared.from_table(tables[task], config.onset_tolerance) for task in tasks}
-    everything = Prepared.from_table(pd.concat([tables[t] for t in tasks], ignore_index=True), config.onset_tolerance)
+
+    def prepare(subset):
+        return Prepared.from_table(pd.concat([tables[t] for t in subset], ignore_index=True), config.onset_tolerance)
+
+    everything = prepare(tasks)
+    held_out = tasks if len(tasks) > 1 else []  # one task: nothing to hold out
+    # Each fold: (the held-out task's data, the other tasks' data), the same for every gate.
+    folds_data = {task: (prepare([task]), prepare([t for t in tasks if t != task])) for task in held_out}
     result = {"tasks": tasks, "gates": {}}
     for name in config.gates:
         simulated, rule, folds = OnsetCounts(), OnsetCounts(), []
-        held_out = tasks if len(tasks) > 1 else []
-        for task in held_out:
-            train = Prepared.from_table(
-                pd.concat([tables[t] for t in tasks if t != task], ignore_index=True), config.onset_tolerance
-            )
+        for task, (test, train) in folds_data.items():
             fold = fit_gate(name, train, config)
-            sim, rul = score_gate(fold, prepared[task])
+            sim, rul = score_gate(fold, test)
             simulated, rule = simulated + sim, rule + (rul or OnsetCounts())
             folds.append({"held_out": task, "params": jsonable_params(fold.simulated),
                           "rule_params": jsonable_params(fold.rule), "train_rule_f1": fold.rule_f1,

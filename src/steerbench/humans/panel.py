@@ -49,6 +49,7 @@ import numpy as np
 import pandas as pd
 
 from ..envs.tasks import ManipulationEnv
+from .episodes import supervised_episode
 from .mixture import Decision, RolloutMixture
 
 SOURCE = "synthetic panel"
@@ -310,14 +311,18 @@ def run_panel(bundle, config: PanelConfig, log=print) -> pd.DataFrame:
         for index, person in enumerate(people):
             supervisor = ParticipantSupervisor(person, operator, lambda obs: TaskView.from_env(env, obs))
             mixture = RolloutMixture(supervisor)
+            first_row = len(rows)
             for _ in range(config.episodes_per_stage):
                 episode = episodes_of[person.name]
                 episodes_of[person.name] += 1
                 # Every participant sees its own rollouts of the learner (its own action samples).
                 seed = int(np.random.SeedSequence([config.seed, stage["step"], index, episode]).generate_state(1)[0])
-                rows.extend(_episode(env, learner, mixture, seed, max_steps, config.stochastic_learner, person.name, episode, stage["step"]))
-            recent = rows[-config.episodes_per_stage * max_steps :]
-            mine = [r for r in recent if r["participant"] == person.name and r["learner_step"] == stage["step"]]
+                policy = LearnerPolicy(learner, seed, config.stochastic_learner)
+                steps, success = supervised_episode(env, policy, mixture, seed, max_steps)
+                shared = {"participant": person.name, "episode": episode, "learner_step": int(stage["step"]),
+                          "episode_success": success}
+                rows.extend({**shared, **step} for step in steps)
+            mine = rows[first_row:]
             log(
                 f"[panel] {bundle.task} stage {stage['step']} ({stage['eval_success_rate']:.0%}) {person.name}: "
                 f"{len(mine)} steps, {np.mean([r['intervening'] for r in mine]):.0%} intervening, "
@@ -331,34 +336,16 @@ def run_panel(bundle, config: PanelConfig, log=print) -> pd.DataFrame:
     return table
 
 
-def _episode(env, learner, mixture, seed, max_steps, stochastic, participant, episode, learner_step) -> list[dict]:
-    obs, _ = env.reset(seed=seed)
-    mixture.reset(seed)
-    agent = learner.replace(rng=jax.random.PRNGKey(seed))
-    rows = []
-    success = False
-    for t in range(max_steps):
-        if stochastic:
-            actions, agent = agent.sample_actions(obs[None])
+class LearnerPolicy:
+    """A learning stage acting as it would while training: sampled actions, its key seeded per episode."""
+
+    def __init__(self, agent, seed: int, stochastic: bool):
+        self.agent = agent.replace(rng=jax.random.PRNGKey(seed))
+        self.stochastic = stochastic
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        if self.stochastic:
+            actions, self.agent = self.agent.sample_actions(observation[None])
         else:
-            actions = agent.eval_actions(obs[None])
-        step = mixture.step(obs, np.asarray(actions)[0])
-        rows.append(
-            {
-                "participant": participant,
-                "episode": episode,
-                "t": t,
-                "observation": obs,
-                "policy_action": step.policy_action,
-                "executed_action": step.executed_action,
-                "intervening": step.intervening,
-                "learner_step": int(learner_step),
-            }
-        )
-        obs, _, terminated, truncated, info = env.step(step.executed_action)
-        success = info["success"]
-        if terminated or truncated:
-            break
-    for row in rows:
-        row["episode_success"] = bool(success)
-    return rows
+            actions = self.agent.eval_actions(observation[None])
+        return np.asarray(actions)[0]

@@ -22,6 +22,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..experts.bundle import common_random_value
 
 SIGNALS: tuple[str, ...] = ("v_star", "q_expert", "q_policy", "q_human", "action_diff")
 
@@ -55,10 +56,8 @@ class SignalFunction:
                 return critic({"params": critic_params}, observations, actions).mean(axis=0)
 
             out = {}
-            if "v_star" in names:
-                # Same standard-normal draws for every state, so V*(s) depends on s alone.
-                noise = jax.random.normal(jax.random.PRNGKey(0), (v_samples, means.shape[-1]))
-                out["v_star"] = jax.vmap(lambda eps: q(jnp.tanh(means + jnp.exp(log_stds) * eps)))(noise).mean(axis=0)
+            if "v_star" in names:  # the bundle's own V*, common random numbers included
+                out["v_star"] = common_random_value(means, log_stds, q, v_samples)
             if "q_expert" in names:
                 out["q_expert"] = q(expert_actions)
             if "q_policy" in names:
