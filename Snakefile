@@ -17,11 +17,15 @@ include: "workflow/rules/common.smk"
 
 wildcard_constraints:
     task="|".join(ALL_TASKS),
+    algorithm="[a-z_]+",
+    human="[a-z_]+",
+    seed=r"\d+",
 
 
 include: "workflow/rules/demos.smk"
 include: "workflow/rules/experts.smk"
 include: "workflow/rules/humans.smk"
+include: "workflow/rules/runs.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/collect.smk"
 
@@ -31,4 +35,6 @@ rule all:
         demo_files(),
         expert_files(),
         human_figure_files(),
+        run_files(),
+        runs_figure_files(),
     default_target: True

@@ -143,6 +143,73 @@ humans:                  # when and how people take over: intervention data, gat
     device: keyboard     # keyboard | spacemouse (robosuite's drivers: pynput; spacemouse also hidapi)
     episodes: 5          # episodes per participant; initial poses are fixed (the paper's protocol)
 
+runs:                    # the learning algorithms against simulated humans (rule run; Fig. 5)
+  grid:                  # which runs the DAG makes: the union of these blocks, each a product of its lists
+    - tasks: null        # null: every task in `tasks`
+      algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif]  # Fig. 5's five
+      humans: [stagnation]   # human models: a gate name, perfect_expert, or panel (the synthetic panel live)
+      seeds: [0, 1, 2]
+  total_steps:           # env steps per run, per task (the paper: about 40k in simulation)
+    lift: 40000
+    can: 40000
+    square: 40000
+  start_training: 1000   # env steps before the first update (the demos fill the offline half meanwhile)
+  eval_every: 2000       # env steps between evaluations of the policy alone (and at step 0)
+  eval_episodes: 20      # seeded evaluation episodes per evaluation (episode j resets with eval_seed + j)
+  eval_seed: 300000      # apart from the experts' evaluation (100000..) and test (200000..) seeds
+  replay_capacity: 1000000  # Table 4: 1e6
+  rate_window: 1000      # env steps over which metrics.csv's intervention_rate is measured
+  log_every: 1000        # env steps between progress lines
+  threads: 1             # cores per run job (pinned); 1 lets `--cores 2` run two side by side
+  sac:                   # the RL core of steer, hil and rlif (RLPD); Table 4
+    hidden_dims: [256, 256, 256]
+    actor_lr: 3.0e-4
+    critic_lr: 3.0e-4
+    temperature_lr: 3.0e-4
+    discount: 0.99
+    tau: 0.005
+    batch_size: 256      # half demos (the offline half), half replay
+    utd_ratio: 5
+    num_qs: 10
+    num_min_qs: 2
+    critic_layer_norm: true
+    init_temperature: 1.0
+    target_entropy: null
+    backup_entropy: false
+    target_clip: [0.0, 1.0]  # the task reward's return range; RLIF widens it to its own (algorithms/rlif.py)
+    bc_weight: 0.0       # no BC on the demos: what a learner imitates is each algorithm's own business
+    bc_decay_steps: 0
+  bc:                    # the behaviour-cloning learner of hg_dagger (same actor network as SAC's)
+    hidden_dims: [256, 256, 256]
+    lr: 3.0e-4
+    batch_size: 256
+
+algorithms:              # each algorithm's own settings (src/steerbench/algorithms/<module>.py says what they mean)
+  steer:
+    lambda_0: 1.0        # initial weight of each intervention pair (Table 4)
+    decay: {lift: 5.0e-4, can: 1.0e-4, square: 1.0e-4}  # epsilon per actor update (Table 4; Square: Can's, see steer.py)
+    human_transitions_to_replay: false  # Algorithm 2: the critic's D_pi holds the policy's own transitions only
+  steer_no_decay:
+    lambda_0: 1.0
+    decay: 0.0           # the ablation: a constant weight
+    human_transitions_to_replay: false
+  hil:
+    interventions_to_offline: true  # HIL-SERL: interventions also join the demo half of each minibatch
+  hg_dagger:
+    with_demos: true
+    updates_per_step: 1  # behaviour-cloning gradient steps per env step
+  hg_dagger_no_offline:
+    with_demos: false
+    updates_per_step: 1
+  rlif:
+    task_reward: false   # reward: -1 on a takeover's first step, 0 elsewhere
+    penalty: -1.0
+    interventions_to_offline: true
+  rlif_task_reward:
+    task_reward: true    # the task reward plus the intervention penalty
+    penalty: -1.0
+    interventions_to_offline: true
+
 figures:
   scale: lite            # the reproduction under figures/: the scale whose results ship with the repository
 
@@ -162,6 +229,24 @@ scales:
       sac: {hidden_dims: [64, 64], batch_size: 32, utd_ratio: 1, num_qs: 2}
     humans:
       panel: {participants: 2, stages: 2, episodes_per_stage: 1, max_steps: 80}
+    runs:
+      grid:              # every algorithm against the stagnation human, and STEER against every other model
+        - tasks: [lift]
+          algorithms: [steer, steer_no_decay, hil, hg_dagger, hg_dagger_no_offline, rlif, rlif_task_reward]
+          humans: [stagnation]
+          seeds: [0]
+        - tasks: [lift]
+          algorithms: [steer]
+          humans: [perfect_expert, q_value, action_diff, random, boltzmann, probit, panel]
+          seeds: [0]
+      total_steps: {lift: 120, can: 120, square: 120}
+      start_training: 40
+      eval_every: 60
+      eval_episodes: 1
+      log_every: 60
+      replay_capacity: 1000
+      sac: {hidden_dims: [32, 32], batch_size: 16, utd_ratio: 1, num_qs: 2}
+      bc: {hidden_dims: [32, 32], batch_size: 16}
   lite:                  # the recipe chosen by experiment (docs/expert_recipes.md); experts ship in experts/lite/
     env:
       action_mode: {lift: position, can: position, square: osc_pose}  # Square must turn the nut: 7-D
@@ -181,6 +266,15 @@ scales:
     humans:
       tasks: [lift, can]   # the tasks with a lite expert (Square's did not learn: docs/expert_recipes.md)
       panel: {episodes_per_stage: 6}  # 4 x 6 x 6 = 144 episodes per task: gate differences are small, so more data
+    runs:                # Fig. 5's comparison on Lift, CPU-sized (docs/runs.md); results ship in shipped/lite/runs/
+      grid:
+        - tasks: [lift]
+          algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif]
+          humans: [stagnation]
+          seeds: [0, 1, 2]
+      total_steps: {lift: 10000, can: 30000, square: 30000}
+      eval_every: 1000
+      sac: {utd_ratio: 2, num_qs: 2, init_temperature: 0.01}  # the lite experts' CPU-friendly core
   paper:
     demos:
       n_episodes: 25

@@ -6,7 +6,7 @@ import pytest
 from steerbench.agents.sac import SACAgent, SACConfig
 from steerbench.experts.bundle import ExpertBundle
 from steerbench.humans.gates import make_gate
-from steerbench.humans.mixture import Decision, RolloutMixture
+from steerbench.runs.mixture import Decision, RolloutMixture
 from steerbench.humans.signals import SIGNALS, compute_signals, signal_step
 from steerbench.humans.simulated import SimulatedHuman
 from steerbench.humans.takeover import SegmentLengths

@@ -414,6 +414,92 @@ def cmd_figure(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plot_runs(args: argparse.Namespace) -> int:
+    """A runs figure (fig5, ...) from the runs' metrics.csv files."""
+    from .plots.run_curves import plot_run_curves, read_run_metrics, runs_caption
+    from .plots.specs import RUN_FIGURES
+
+    spec = RUN_FIGURES[args.name]
+    metrics = read_run_metrics(args.runs)
+    metrics = metrics[metrics["human"] == spec["human"]]
+    written = plot_run_curves(metrics, Path(args.out).with_suffix(""), spec["algorithms"], spec["title"],
+                              runs_caption(metrics, args.scale))
+    print("wrote " + " and ".join(str(p) for p in written), flush=True)
+    return 0
+
+
+RUN_SETTINGS_KEYS = ("env", "runs", "algorithm", "humans")
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """One learning run: ``--algorithm`` against simulated human ``--human`` on ``--task`` with ``--seed``.
+
+    Resumes from ``--out-dir``/state.pkl when present; writes metrics.csv,
+    run.json, takeovers.parquet and final.msgpack there when complete.
+    """
+    from .algorithms import LearnerSpec, algorithm_config, make_algorithm
+    from .config import dataclass_from_mapping, run_settings_for, to_jsonable
+    from .data.demos import load_demos
+    from .envs.tasks import EnvConfig, ManipulationEnv
+    from .humans.models import SimulatedHumanConfig, human_for_run, load_fit
+    from .humans.panel import PanelConfig
+    from .provenance import provenance
+    from .runs.loop import InteractiveLoop, RunConfig
+
+    if args.settings is not None:
+        settings = parse_settings(args.settings)
+    else:
+        settings = run_settings_for(resolve_scale(load_config_file(args.config), args.scale), args.task, args.algorithm)
+    if not isinstance(settings, dict) or set(settings) != set(RUN_SETTINGS_KEYS):
+        raise ConfigError(f"--settings: expected a mapping with keys {list(RUN_SETTINGS_KEYS)}")
+    env_config = dataclass_from_mapping(EnvConfig, settings["env"], "env")
+    run_config = dataclass_from_mapping(RunConfig, settings["runs"], "runs")
+    algorithm_config(args.algorithm, settings["algorithm"])  # fail on a bad block before anything is built
+    humans = settings["humans"]
+    human_config = dataclass_from_mapping(
+        SimulatedHumanConfig, {k: humans[k] for k in ("parameters", "gates", "action_noise")}, "humans")
+    panel_config = dataclass_from_mapping(PanelConfig, humans["panel"], "humans.panel")
+    if env_config.task != args.task:
+        raise ConfigError(f"--settings: env.task is {env_config.task!r} but --task is {args.task!r}")
+    bundle = _load_bundle(args.expert_dir, args.task)
+    if bundle.env.action_mode != env_config.action_mode:
+        raise ConfigError(f"env.action_mode: the run uses {env_config.action_mode!r} but the expert in "
+                          f"{args.expert_dir} acts in {bundle.env.action_mode!r}; they must match")
+    action_dim = ACTION_DIMS[env_config.action_mode]
+    demos = load_demos(args.demos, obs_dims=obs_key_dims(args.task), action_dim=action_dim)
+    env, eval_env = ManipulationEnv(env_config), ManipulationEnv(env_config)
+    participants = panel_config.participants
+    supervisor = human_for_run(args.human, bundle, load_fit(args.fitted), human_config, seed=args.seed,
+                               env=env, panel=panel_config, participant=args.seed % participants)
+    spec = LearnerSpec(obs_dim=demos.observations.shape[1], action_dim=action_dim, demos=demos, seed=args.seed,
+                       sac=run_config.sac, bc=run_config.bc, replay_capacity=run_config.replay_capacity,
+                       start_training=run_config.start_training)
+    algorithm = make_algorithm(args.algorithm, spec, settings["algorithm"])
+    source = "synthetic panel" if args.human == "panel" else f"simulated human: {args.human}"
+    star, human_policy = bundle.selection["pi_star"], bundle.selection["pi_h"]
+    record = {
+        "task": args.task, "algorithm": args.algorithm, "human": args.human, "scale": args.scale_label,
+        "settings": {**settings, "algorithm_config": to_jsonable(algorithm.config), "seed": args.seed},
+        "human_model": {"source": source, "parameters": human_config.parameters, "fitted": args.fitted,
+                        "gate": to_jsonable(getattr(supervisor, "gate", None))},
+        "experts": {"dir": args.expert_dir, "pi_star_step": star["step"],
+                    "pi_star_test_success": star.get("test_success_rate"), "pi_h_step": human_policy["step"],
+                    "pi_h_test_success": human_policy.get("test_success_rate")},
+        "demos": demo_provenance(args.demos),
+        **provenance(),
+    }
+    log = lambda line: print(line, flush=True)  # noqa: E731
+    log(f"[run] {args.task} / {args.algorithm} / {source} / seed {args.seed}: {run_config.total_steps} env steps, "
+        f"{demos.num_episodes} demos -> {args.out_dir}")
+    loop = InteractiveLoop(env, eval_env, algorithm, supervisor, run_config, args.out_dir, seed=args.seed,
+                           record=record, source=source, log=log)
+    rows = loop.run()
+    last = rows[-1]
+    log(f"[run] done: success {last['success_rate']:.0%} at step {last['env_step']}, {last['interventions']} "
+        f"takeovers ({last['intervention_steps']} steps), {last['wall_s']:.0f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="steerbench", description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -517,6 +603,27 @@ def build_parser() -> argparse.ArgumentParser:
     figure.add_argument("--out", required=True, help="output path; the .pdf and .png beside it are written")
     figure.add_argument("--scale", required=True)
     figure.set_defaults(func=cmd_figure)
+    run = commands.add_parser("run", help="one learning run: an algorithm against a simulated human")
+    _add_settings_arguments(run)
+    run.add_argument("--algorithm", required=True, help="registered name (steer, hil, hg_dagger, rlif, ...)")
+    run.add_argument("--human", required=True, help="human model: a gate name, perfect_expert or panel")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--demos", required=True, help="the task's demos HDF5 (the offline data)")
+    run.add_argument("--expert-dir", required=True, help="the task's expert folder (pi*, Q*, pi_h)")
+    run.add_argument("--fitted", required=True, help="fitted.json of the human models (parameters, lengths)")
+    run.add_argument("--out-dir", required=True)
+    run.add_argument("--scale-label", default="", help="the scale, recorded in run.json")
+    run.add_argument("--threads", type=int, help="pin to this many cores")
+    run.set_defaults(func=cmd_run)
+
+    from .plots.specs import RUN_FIGURES
+
+    plot_runs = commands.add_parser("plot-runs", help="a runs figure (fig5, ...) from the runs' metrics.csv files")
+    plot_runs.add_argument("name", choices=sorted(RUN_FIGURES))
+    plot_runs.add_argument("--runs", nargs="+", required=True, help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/)")
+    plot_runs.add_argument("--out", required=True, help="output PDF (the PNG goes beside it)")
+    plot_runs.add_argument("--scale", default="", help="the scale, for the footnote")
+    plot_runs.set_defaults(func=cmd_plot_runs)
     return parser
 
 

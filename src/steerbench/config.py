@@ -153,6 +153,53 @@ def expert_block_for_task(resolved: dict, task: str) -> dict:
     return deep_merge({**experts, "total_steps": budgets[task]}, overrides)
 
 
+RUN_GRID_KEYS = ("grid", "threads")  # how the DAG lays out and schedules runs, not how one run behaves
+
+
+def run_block_for_task(resolved: dict, task: str) -> dict:
+    """The ``runs:`` block for one run on ``task``: its step budget picked out, the grid keys dropped."""
+    runs = {k: v for k, v in resolved["runs"].items() if k not in RUN_GRID_KEYS}
+    runs["total_steps"] = per_task(runs["total_steps"], task)
+    return runs
+
+
+def algorithm_block_for_task(resolved: dict, algorithm: str, task: str) -> dict:
+    """``algorithms.<algorithm>`` with every per-task value (a mapping such as ``{lift: 5e-4, can: 1e-4}``)
+    picked out for ``task``."""
+    block = (resolved.get("algorithms") or {}).get(algorithm) or {}
+    return {key: per_task(value, task) for key, value in block.items()}
+
+
+def run_settings_for(resolved: dict, task: str, algorithm: str) -> dict:
+    """Everything one `steerbench run` needs besides its paths: env, runs, algorithm and humans blocks."""
+    humans = resolved["humans"]
+    return {
+        "env": env_block_for_task(resolved, task),
+        "runs": run_block_for_task(resolved, task),
+        "algorithm": algorithm_block_for_task(resolved, algorithm, task),
+        "humans": {key: humans[key] for key in ("parameters", "gates", "action_noise", "panel")},
+    }
+
+
+def run_grid(resolved: dict) -> list[dict]:
+    """The runs the DAG makes: the union of the ``runs.grid`` blocks, each a product of tasks x algorithms
+    x humans x seeds (``tasks: null`` is every task of the scale), in a stable order without repeats."""
+    seen, runs = set(), []
+    for i, block in enumerate(resolved["runs"]["grid"]):
+        tasks = block.get("tasks") or resolved["tasks"]
+        for task in tasks:
+            if task not in resolved["tasks"]:
+                raise ConfigError(f"runs.grid[{i}].tasks: {task!r} is not among this scale's tasks {resolved['tasks']}")
+            for algorithm in block["algorithms"]:
+                for human in block["humans"]:
+                    for seed in block["seeds"]:
+                        key = (task, algorithm, human, int(seed))
+                        if key not in seen:
+                            seen.add(key)
+                            runs.append(dict(zip(("task", "algorithm", "human", "seed"), key)))
+    return runs
+
+
 def job_from_settings(job_cls: type, settings: Any, where: str = "--settings") -> Any:
     """A job dataclass (``DemoJob``, ``ExpertJob``) from its settings mapping, one block per field."""
     names = [f.name for f in dataclasses.fields(job_cls)]

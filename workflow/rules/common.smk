@@ -167,3 +167,56 @@ def human_figure_files():
 def expert_dir_of(wildcards, input):
     """The expert folder of a rule whose input `expert` is its selected.json."""
     return os.path.dirname(input.expert)
+
+
+# -- runs: algorithm x human model x task x seed ---------------------------------------
+
+from steerbench.config import run_grid, run_settings_for
+from steerbench.plots.specs import RUN_FIGURES  # which algorithms and human model each runs figure shows
+
+RUNS = run_grid(CFG)
+
+
+def run_dir(scale, run):
+    return f"results/{scale}/runs/{run['task']}/{run['algorithm']}/{run['human']}/seed{run['seed']}"
+
+
+def run_job_json(wildcards):
+    """The resolved settings `steerbench run --settings` takes, as JSON."""
+    return json.dumps(run_settings_for(CFG, wildcards.task, wildcards.algorithm))
+
+
+def figure_runs(name, runs):
+    spec = RUN_FIGURES[name]
+    return [r for r in runs if r["algorithm"] in spec["algorithms"] and r["human"] == spec["human"]]
+
+
+def run_files():
+    return [f"{run_dir(SCALE, run)}/metrics.csv" for run in RUNS]
+
+
+def runs_figure_metrics(wildcards):
+    """This scale's metrics.csv of every grid run the figure shows."""
+    return [f"{run_dir(SCALE, run)}/metrics.csv" for run in figure_runs(wildcards.name, RUNS)]
+
+
+def reproduction_runs_metrics(wildcards):
+    """The reproduction's metrics.csv files: shipped at figures.scale, or this DAG's own when it runs at that scale."""
+    runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
+    paths = []
+    for run in runs:
+        shipped = "shipped/" + run_dir(REPRO, run).removeprefix("results/") + "/metrics.csv"
+        if os.path.isfile(shipped):
+            paths.append(shipped)
+        elif REPRO == SCALE:
+            paths.append(f"{run_dir(SCALE, run)}/metrics.csv")
+        else:
+            raise ValueError(
+                f"figures/{wildcards.name} is the {REPRO} reproduction, but {shipped} is missing; "
+                f"recompute it with: snakemake --cores 2 figures/{wildcards.name}.pdf --config scale={REPRO}"
+            )
+    return paths
+
+
+def runs_figure_files():
+    return [f"{RESULTS}/figures/{name}.pdf" for name in RUN_FIGURES if figure_runs(name, RUNS)]

@@ -61,3 +61,39 @@ rule human_figure_reproduction:
     shell:
         "steerbench figure {wildcards.name} --signals {params.signals} --out {output.pdf} "
         "--scale {params.scale} > {log} 2>&1"
+
+
+rule runs_figure:
+    input:
+        runs_figure_metrics,
+    output:
+        pdf=f"{RESULTS}/figures/{{name}}.pdf",
+        png=f"{RESULTS}/figures/{{name}}.png",
+    wildcard_constraints:
+        name="|".join(RUN_FIGURES),
+    params:
+        scale=SCALE,
+    log:
+        f"{RESULTS}/logs/figures/{{name}}.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench plot-runs {wildcards.name} --runs {input} --out {output.pdf} --scale {params.scale} > {log} 2>&1"
+
+
+rule runs_figure_reproduction:
+    input:
+        reproduction_runs_metrics,
+    output:
+        pdf="figures/{name}.pdf",
+        png="figures/{name}.png",
+    wildcard_constraints:
+        name="|".join(RUN_FIGURES),
+    params:
+        scale=REPRO,
+    log:
+        f"results/{REPRO}/logs/figures/{{name}}_reproduction.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench plot-runs {wildcards.name} --runs {input} --out {output.pdf} --scale {params.scale} > {log} 2>&1"

@@ -6,7 +6,7 @@ description: >
   typo fails before any job runs.
 type: object
 additionalProperties: false
-required: [scale, tasks, retrain_experts, expert_threads, env, demos, experts, humans, figures, scales]
+required: [scale, tasks, retrain_experts, expert_threads, env, demos, experts, humans, runs, algorithms, figures, scales]
 
 $defs:
   task_name:
@@ -225,6 +225,59 @@ $defs:
         properties:
           device: {type: string, enum: [keyboard, spacemouse]}
           episodes: {type: integer, minimum: 1}
+  algorithm_names:
+    type: string
+    enum: [steer, steer_no_decay, hil, hg_dagger, hg_dagger_no_offline, rlif, rlif_task_reward, pvp, iwr, sirius]
+  human_models:
+    type: string
+    enum: [stagnation, q_value, action_diff, random, boltzmann, probit, perfect_expert, panel]
+  runs:
+    type: object
+    additionalProperties: false
+    properties:
+      grid:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [algorithms, humans, seeds]
+          properties:
+            tasks: {oneOf: [{type: "null"}, {type: array, items: {$ref: "#/$defs/task_name"}, minItems: 1}]}
+            algorithms: {type: array, items: {$ref: "#/$defs/algorithm_names"}, minItems: 1}
+            humans: {type: array, items: {$ref: "#/$defs/human_models"}, minItems: 1}
+            seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
+      total_steps: {$ref: "#/$defs/per_task_steps"}
+      start_training: {type: integer, minimum: 0}
+      eval_every: {type: integer, minimum: 1}
+      eval_episodes: {type: integer, minimum: 1}
+      eval_seed: {type: integer, minimum: 0}
+      replay_capacity: {type: integer, minimum: 1}
+      rate_window: {type: integer, minimum: 1}
+      log_every: {type: integer, minimum: 1}
+      threads: {type: integer, minimum: 1}
+      sac: {$ref: "#/$defs/sac"}
+      bc:
+        type: object
+        additionalProperties: false
+        properties:
+          hidden_dims: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+          lr: {type: number, exclusiveMinimum: 0}
+          batch_size: {type: integer, minimum: 1}
+  algorithms:
+    type: object
+    additionalProperties: false
+    properties:
+      steer: {type: object}
+      steer_no_decay: {type: object}
+      hil: {type: object}
+      hg_dagger: {type: object}
+      hg_dagger_no_offline: {type: object}
+      rlif: {type: object}
+      rlif_task_reward: {type: object}
+      pvp: {type: object}
+      iwr: {type: object}
+      sirius: {type: object}
   stagnation_gate:
     type: object
     additionalProperties: false
@@ -244,6 +297,8 @@ $defs:
       demos: {$ref: "#/$defs/demos"}
       experts: {$ref: "#/$defs/experts"}
       humans: {$ref: "#/$defs/humans"}
+      runs: {$ref: "#/$defs/runs"}
+      algorithms: {$ref: "#/$defs/algorithms"}
 
 properties:
   scale:
@@ -273,6 +328,12 @@ properties:
     allOf:
       - {$ref: "#/$defs/humans"}
       - required: [tasks, data, recompute_data, parameters, gates, action_noise, panel, fit, collect]
+  runs:
+    allOf:
+      - {$ref: "#/$defs/runs"}
+      - required: [grid, total_steps, start_training, eval_every, eval_episodes, eval_seed, replay_capacity,
+                   rate_window, log_every, threads, sac, bc]
+  algorithms: {$ref: "#/$defs/algorithms"}
   figures:
     type: object
     additionalProperties: false

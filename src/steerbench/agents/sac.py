@@ -167,7 +167,16 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         info = {"critic_loss": loss, "q_mean": qs.mean(), "q_max": qs.max(), "q_min": qs.min()}
         return self.replace(critic=critic, target_critic_params=target_params, rng=rng), info
 
-    def _actor_step(self, batch):
+    def extra_actor_loss(self, params, extra):
+        """A term an algorithm adds to the actor loss, on its own ``extra`` batch; none in SAC/RLPD.
+
+        The one loss override an algorithm may make (STEER's weighted
+        likelihood of the human's actions, :mod:`steerbench.algorithms.steer`).
+        Returns the term and a dict of diagnostics.
+        """
+        return jnp.zeros(()), {}
+
+    def _actor_step(self, batch, extra=None):
         """One actor and temperature step on a symmetric minibatch (online rows first, then demo rows)."""
         config = self.config
         rng, key = jax.random.split(self.rng)
@@ -182,9 +191,13 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
             loss = actor_loss(log_probs, qs, temperature)
             if config.bc_weight > 0:
                 loss = loss + bc_weight * bc_loss(jnp.tanh(means[demo_rows]), batch["actions"][demo_rows])
-            return loss, -log_probs.mean()
+            extra_info = {}
+            if extra is not None:
+                term, extra_info = self.extra_actor_loss(params, extra)
+                loss = loss + term
+            return loss, (-log_probs.mean(), extra_info)
 
-        (loss, entropy), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
+        (loss, (entropy, extra_info)), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
         actor = self.actor.apply_gradients(grads=grads)
 
         def temp_loss_fn(params):
@@ -194,7 +207,7 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         temp_loss, temp_grads = jax.value_and_grad(temp_loss_fn)(self.temperature.params)
         temp_state = self.temperature.apply_gradients(grads=temp_grads)
         info = {"actor_loss": loss, "entropy": entropy, "temperature": temperature, "temperature_loss": temp_loss,
-                "bc_weight": bc_weight}
+                "bc_weight": bc_weight, **extra_info}
         return self.replace(actor=actor, temperature=temp_state, rng=rng), info
 
     @jax.jit
@@ -235,8 +248,11 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         return self.replace(actor=self.actor.replace(tx=tx, opt_state=tx.init(self.actor.params)))
 
     @partial(jax.jit, static_argnames="update_actor")
-    def update(self, batch, update_actor: bool = True):
+    def update(self, batch, update_actor: bool = True, actor_extra=None):
         """All ``utd_ratio`` critic steps, then one actor/temperature step, in one compiled call.
+
+        ``actor_extra`` is an algorithm's own batch for :meth:`extra_actor_loss`
+        (None: plain SAC; the call then compiles without it).
 
         ``update_actor=False`` does the critic steps only (the critic warm-up
         after a behaviour-cloning start, so the actor does not follow an
@@ -271,7 +287,7 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         last = jax.tree_util.tree_map(lambda x: x[-1], minibatches[0])
         info = {name: value[-1] for name, value in critic_infos.items()}
         if update_actor:
-            agent, actor_info = agent._actor_step(last)
+            agent, actor_info = agent._actor_step(last, actor_extra)
             info.update(actor_info)
         else:
             info["temperature"] = agent.temperature.apply_fn({"params": agent.temperature.params})

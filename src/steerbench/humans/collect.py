@@ -1,7 +1,7 @@
 """Live collection of interventions: a person supervises a learner, every step is logged.
 
 :func:`collect_interventions` runs seeded episodes of ``policy`` with every step
-routed through :class:`~steerbench.humans.mixture.RolloutMixture` (the same
+routed through :class:`~steerbench.runs.mixture.RolloutMixture` (the same
 routing the training loop uses), so the robot does the supervisor's action
 while it intervenes and the learner's otherwise.  Each step becomes one row of
 the intervention dataset (:mod:`steerbench.data.interventions`, source
@@ -26,7 +26,7 @@ import pandas as pd
 
 from ..data.interventions import validate_interventions
 from .episodes import supervised_episode
-from .mixture import MixedStep, RolloutMixture, Supervisor
+from ..runs.mixture import MixedStep, RolloutMixture, Supervisor
 from ..errors import InputError
 
 Policy = Callable[[np.ndarray], np.ndarray]

@@ -1,4 +1,4 @@
-"""A real person as a :class:`~steerbench.humans.mixture.Supervisor`: takeovers from a keyboard or SpaceMouse.
+"""A real person as a :class:`~steerbench.runs.mixture.Supervisor`: takeovers from a keyboard or SpaceMouse.
 
 The person supervises the learner and corrects it by *holding input*:
 
@@ -46,7 +46,7 @@ import numpy as np
 
 from ..envs.tasks import ACTION_DIMS
 from ..errors import InputError, SteerbenchError
-from .mixture import Decision
+from ..runs.mixture import Decision
 
 STUDY_ACTION_DIM = 4  # [dx, dy, dz, gripper]: the paper's human study
 GRIPPER_CLOSED, GRIPPER_OPEN = 1.0, -1.0  # envs.scripted's CLOSE / OPEN

@@ -11,7 +11,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .mixture import MixedStep, RolloutMixture
+from ..runs.mixture import MixedStep, RolloutMixture
 
 StepHook = Callable[[int, MixedStep], None]  # (t, routed step), after each environment step
 

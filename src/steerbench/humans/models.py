@@ -79,7 +79,7 @@ def human_for_run(name: str, bundle, fit: dict, config: SimulatedHumanConfig, se
 
 def simulated_human(name: str, bundle, fit: dict, seed: int = 0, action_noise: float = 0.0, env=None,
                     panel: PanelConfig | None = None, participant: int = 0):
-    """A :class:`~steerbench.humans.mixture.Supervisor` for human model ``name`` on ``bundle``'s task."""
+    """A :class:`~steerbench.runs.mixture.Supervisor` for human model ``name`` on ``bundle``'s task."""
     if name not in HUMAN_MODELS:
         raise InputError(f"human model {name!r}: expected one of {list(HUMAN_MODELS)}")
     if name == "panel":

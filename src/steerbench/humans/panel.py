@@ -50,7 +50,7 @@ import pandas as pd
 
 from ..envs.tasks import ManipulationEnv
 from .episodes import supervised_episode
-from .mixture import Decision, RolloutMixture
+from ..runs.mixture import Decision, RolloutMixture
 
 SOURCE = "synthetic panel"
 
@@ -141,7 +141,7 @@ class Participant:
 
 
 class ParticipantSupervisor:
-    """A :class:`Participant` watching one episode: a :class:`~steerbench.humans.mixture.Supervisor`."""
+    """A :class:`Participant` watching one episode: a :class:`~steerbench.runs.mixture.Supervisor`."""
 
     def __init__(self, participant: Participant, operator, view_for_episode):
         self.p = participant

@@ -1,6 +1,6 @@
 """A simulated human H = (g, pi_h): a gate says when, a corrective policy says how.
 
-:class:`SimulatedHuman` is a :class:`~steerbench.humans.mixture.Supervisor`:
+:class:`SimulatedHuman` is a :class:`~steerbench.runs.mixture.Supervisor`:
 at every step it records the gate's signals for the current state (one jitted
 call on the expert bundle), and, outside a takeover, draws against the gate's
 probability with its own seeded generator.  When the gate fires it takes
@@ -16,7 +16,7 @@ from collections import deque
 import numpy as np
 
 from .gates import Gate
-from .mixture import Decision
+from ..runs.mixture import Decision
 from .signals import SignalFunction
 from .takeover import SegmentLengths
 

@@ -1,1 +1,2 @@
-"""The interactive loop shared by the expert trainer and the learning algorithms: evaluation, checkpoints."""
+"""The interactive loop shared by every learning algorithm: who acts (``mixture``), what a learner
+is (``learner``), the loop itself (``loop``), evaluation and checkpoints."""

@@ -8,19 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..agents.sac import SACAgent
-
-
-def evaluate(agent: SACAgent, env, episodes: int, seed: int) -> dict:
+def evaluate(agent, env, episodes: int, seed: int, discount: float | None = None) -> dict:
     """The deterministic policy alone on ``episodes`` seeded episodes, with the critic's calibration.
 
     Calibration compares Q(s_t, pi(s_t)) with the discounted return actually
     observed from s_t, sum_k gamma^k r_{t+k}, over every step of every
     episode: ``q_bias`` is the mean difference (positive: optimistic),
     ``q_abs_error`` its mean absolute value.  Q of a whole episode is computed
-    in one call, padded to the horizon so that it compiles once.
+    in one call, padded to the horizon so that it compiles once.  A learner
+    without a critic (behaviour cloning) gets NaN for the three Q columns.
     """
-    discount = agent.config.discount
+    has_critic = hasattr(agent, "q_values")
+    if discount is None:
+        discount = agent.config.discount if has_critic else 0.99
     successes, returns, lengths, q_first, errors = [], [], [], [], []
     for j in range(episodes):
         obs, _ = env.reset(seed=seed + j)
@@ -33,8 +33,11 @@ def evaluate(agent: SACAgent, env, episodes: int, seed: int) -> dict:
             rewards.append(reward)
             if terminated or truncated:
                 break
-        q = episode_q_values(agent, np.asarray(observations), np.asarray(actions), env.horizon)
         observed = discounted_returns(np.asarray(rewards), discount)
+        if has_critic:
+            q = episode_q_values(agent, np.asarray(observations), np.asarray(actions), env.horizon)
+        else:
+            q = np.full(len(observed), np.nan)
         errors.append(q - observed)
         q_first.append(q[0])
         successes.append(bool(info["success"]))
@@ -61,7 +64,7 @@ def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
     return returns
 
 
-def episode_q_values(agent: SACAgent, observations: np.ndarray, actions: np.ndarray, pad_to: int) -> np.ndarray:
+def episode_q_values(agent, observations: np.ndarray, actions: np.ndarray, pad_to: int) -> np.ndarray:
     """Ensemble-mean Q of one episode's (s_t, a_t), padded to ``pad_to`` rows so jit sees one shape."""
     n = len(observations)
     size = max(pad_to, n)

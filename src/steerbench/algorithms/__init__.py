@@ -1,0 +1,11 @@
+"""The learning algorithms, one module each, registered by their DESIGN.md names (``ALGORITHMS``).
+
+Importing this package registers them all; ``make_algorithm(name, spec,
+settings)`` builds one.  See :mod:`.base` for what an algorithm implements.
+"""
+
+from . import hg_dagger, hil, rlif, steer  # noqa: F401  (registration)
+from ..runs.learner import Transition
+from .base import ALGORITHMS, Algorithm, LearnerSpec, algorithm_config, make_algorithm
+
+__all__ = ["ALGORITHMS", "Algorithm", "LearnerSpec", "Transition", "algorithm_config", "make_algorithm"]

@@ -1,0 +1,302 @@
+"""What every learning algorithm implements, the registry of them by name, and the two learner families.
+
+The interactive loop (:mod:`steerbench.runs.loop`) owns the environment, the
+human and the schedule; an :class:`Algorithm` owns its agent and its data, and
+answers four questions:
+
+- ``act(observation)``: what the learner proposes at this step;
+- ``route(transition)``: where the executed transition goes (which buffer,
+  relabelled how); this is where most algorithms differ;
+- ``update(env_step)``: the learning done after one env step (one jitted call);
+- ``state()`` / ``load_state()``: everything needed to resume exactly.
+
+Two families share the rest.  :class:`SACLearner` is RLPD (SAC with a
+LayerNorm critic ensemble, ``utd_ratio`` critic steps per env step, half of
+every minibatch from the demos: ``agents/sac.py``); STEER, HIL and RLIF are
+small subclasses.  :class:`BCLearner` is behaviour cloning of the same
+tanh-Gaussian actor on a growing labelled dataset; HG-DAgger is one.
+
+Adding an algorithm is one module in this package: a frozen config dataclass,
+a subclass that overrides ``route`` (and at most one loss term), and
+``@register("name")``; its settings go in ``config.yaml`` under
+``algorithms.<name>``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field, fields, replace
+from typing import ClassVar
+
+import numpy as np
+from flax import serialization
+
+from ..agents.bc import BCAgent, BCConfig
+from ..agents.sac import SACAgent, SACConfig
+from ..config import ConfigError, dataclass_from_mapping
+from ..data.demos import Transitions
+from ..data.replay import ReplayBuffer, sample_symmetric
+from ..runs.learner import Transition
+
+
+@dataclass(frozen=True)
+class LearnerSpec:
+    """What the loop gives every algorithm: the problem's shape, the demos and the shared learner settings."""
+
+    obs_dim: int
+    action_dim: int
+    demos: Transitions
+    seed: int
+    sac: SACConfig = field(default_factory=SACConfig)
+    bc: BCConfig = field(default_factory=BCConfig)
+    replay_capacity: int = 1_000_000
+    start_training: int = 1_000  # env steps before the first update
+
+
+class Algorithm(ABC):
+    """A :class:`~steerbench.runs.learner.Learner` with its config; ``name`` is its registry name."""
+
+    name: ClassVar[str] = ""
+    Config: ClassVar[type]
+
+    def __init__(self, spec: LearnerSpec, config):
+        self.spec = spec
+        self.config = config
+
+    @property
+    @abstractmethod
+    def policy(self):
+        """The agent whose deterministic policy is evaluated and checkpointed (has ``eval_actions``)."""
+
+    @abstractmethod
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        """The learner's proposed action for one observation."""
+
+    @abstractmethod
+    def route(self, transition: Transition) -> None:
+        """Store the executed transition wherever this algorithm keeps it."""
+
+    @abstractmethod
+    def update(self, env_step: int) -> dict:
+        """Learn after env step ``env_step`` (1-based); returns diagnostics (empty when nothing was learned)."""
+
+    @abstractmethod
+    def state(self) -> dict:
+        """Everything needed to continue exactly (agent, buffers, generators)."""
+
+    @abstractmethod
+    def load_state(self, state: dict) -> None:
+        ...
+
+    def data_sizes(self) -> dict[str, int]:
+        """Rows per buffer, for progress lines."""
+        return {}
+
+
+# -- the registry -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Registered:
+    name: str
+    cls: type
+    defaults: dict  # config values that make this variant (e.g. steer_no_decay: decay 0)
+
+
+ALGORITHMS: dict[str, Registered] = {}
+
+
+def register(name: str, **defaults):
+    """Register the decorated class under ``name`` (several names: variants with their own defaults)."""
+
+    def decorate(cls):
+        if name in ALGORITHMS:
+            raise ValueError(f"algorithm {name!r} registered twice")
+        unknown = set(defaults) - {f.name for f in fields(cls.Config)}
+        if unknown:
+            raise ValueError(f"algorithm {name!r}: defaults for unknown config fields {sorted(unknown)}")
+        ALGORITHMS[name] = Registered(name, cls, dict(defaults))
+        return cls
+
+    return decorate
+
+
+def algorithm_config(name: str, settings: dict | None = None, where: str | None = None):
+    """The config dataclass of algorithm ``name``: its registered defaults, then ``settings`` over them."""
+    if name not in ALGORITHMS:
+        raise ConfigError(f"algorithm {name!r}: expected one of {sorted(ALGORITHMS)}")
+    entry = ALGORITHMS[name]
+    return dataclass_from_mapping(entry.cls.Config, {**entry.defaults, **(settings or {})},
+                                  where or f"algorithms.{name}")
+
+
+def make_algorithm(name: str, spec: LearnerSpec, settings: dict | None = None) -> Algorithm:
+    algorithm = ALGORITHMS[name].cls(spec, algorithm_config(name, settings))
+    algorithm.name = name
+    return algorithm
+
+
+# -- RLPD: the SAC family ------------------------------------------------------------------
+
+
+def replay_from(transitions: Transitions, capacity: int, rewards: np.ndarray | None = None) -> ReplayBuffer:
+    """A buffer holding ``transitions`` (with ``rewards`` in place of theirs, if given), room for ``capacity`` more."""
+    buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1],
+                          len(transitions) + capacity)
+    if rewards is not None:
+        transitions = replace(transitions, rewards=np.asarray(rewards, np.float32))
+    buffer.insert_transitions(transitions)
+    return buffer
+
+
+class SACLearner(Algorithm):
+    """RLPD: every executed transition to the replay buffer; minibatches half replay, half offline (demos).
+
+    Subclasses change where transitions go (``route``), their reward
+    (``reward``), the demos' rewards (``demo_rewards``), the SAC settings
+    (``learner_settings``), and may add one actor-loss term through an
+    ``agent_class`` with its own ``extra_actor_loss`` and an ``actor_extra``
+    batch.
+    """
+
+    agent_class: ClassVar[type] = SACAgent
+
+    def __init__(self, spec: LearnerSpec, config):
+        super().__init__(spec, config)
+        self.sac = self.learner_settings(spec.sac)
+        self.agent = self.agent_class.create(spec.seed, spec.obs_dim, spec.action_dim, self.sac)
+        self.replay = ReplayBuffer(spec.obs_dim, spec.action_dim, spec.replay_capacity)
+        self.offline = replay_from(spec.demos, spec.replay_capacity, self.demo_rewards(spec.demos))
+        self.rng = np.random.default_rng([spec.seed, 7])  # minibatch sampling, apart from the agent's key
+
+    # -- what subclasses override -------------------------------------------------------
+
+    def learner_settings(self, sac: SACConfig) -> SACConfig:
+        return sac
+
+    def demo_rewards(self, demos: Transitions) -> np.ndarray:
+        return demos.rewards
+
+    def reward(self, transition: Transition) -> float:
+        return transition.reward
+
+    def route(self, transition: Transition) -> None:
+        self.store(self.replay, transition)
+
+    def actor_extra(self) -> dict | None:
+        return None
+
+    # -- the shared machinery ---------------------------------------------------------
+
+    def store(self, buffer: ReplayBuffer, transition: Transition) -> None:
+        buffer.insert(transition.observation, transition.executed_action, self.reward(transition),
+                      transition.terminated, transition.next_observation)
+
+    @property
+    def policy(self) -> SACAgent:
+        return self.agent
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        actions, self.agent = self.agent.sample_actions(observation[None])
+        return np.asarray(actions)[0]
+
+    def update(self, env_step: int) -> dict:
+        if env_step < self.spec.start_training:
+            return {}
+        batch = sample_symmetric(self.replay, self.offline, self.rng, self.sac.batch_size, self.sac.utd_ratio)
+        self.agent, info = self.agent.update(batch, actor_extra=self.actor_extra())
+        return info
+
+    def data_sizes(self) -> dict[str, int]:
+        return {"replay": len(self.replay), "offline": len(self.offline)}
+
+    def state(self) -> dict:
+        return {"agent": serialization.to_bytes(self.agent), "replay": self.replay.state(),
+                "offline": self.offline.state(), "rng": self.rng.bit_generator.state}
+
+    def load_state(self, state: dict) -> None:
+        self.agent = serialization.from_bytes(self.agent, state["agent"])
+        self.replay.load_state(state["replay"])
+        self.offline.load_state(state["offline"])
+        self.rng.bit_generator.state = state["rng"]
+
+
+# -- behaviour cloning on a growing labelled dataset ----------------------------------------
+
+
+class LabelledData:
+    """(state, action, weight) rows that behaviour cloning fits; grows as the loop runs."""
+
+    def __init__(self, obs_dim: int, action_dim: int):
+        self.observations = np.zeros((1024, obs_dim), np.float32)
+        self.actions = np.zeros((1024, action_dim), np.float32)
+        self.weights = np.zeros(1024, np.float32)
+        self.size = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, observation, action, weight: float = 1.0) -> None:
+        if self.size == len(self.weights):  # double the arrays: amortised O(1) appends
+            self.observations = np.concatenate([self.observations, np.zeros_like(self.observations)])
+            self.actions = np.concatenate([self.actions, np.zeros_like(self.actions)])
+            self.weights = np.concatenate([self.weights, np.zeros_like(self.weights)])
+        self.observations[self.size], self.actions[self.size], self.weights[self.size] = observation, action, weight
+        self.size += 1
+
+    def sample(self, rng: np.random.Generator, batch_size: int) -> dict[str, np.ndarray]:
+        rows = rng.integers(0, self.size, size=batch_size)
+        return {"observations": self.observations[rows], "actions": self.actions[rows], "weights": self.weights[rows]}
+
+    def state(self) -> dict:
+        n = self.size
+        return {"observations": self.observations[:n], "actions": self.actions[:n], "weights": self.weights[:n]}
+
+    def load_state(self, state: dict) -> None:
+        self.size = 0
+        for obs, action, weight in zip(state["observations"], state["actions"], state["weights"]):
+            self.add(obs, action, weight)
+
+
+class BCLearner(Algorithm):
+    """Behaviour cloning (weighted likelihood, ``agents/bc.py``) on ``self.data``; acts with the policy's mean.
+
+    There is no exploration noise to add: an imitation learner runs its best
+    guess, and the human corrects it.  Subclasses decide what joins the data
+    (``route``) and with which weight.
+    """
+
+    updates_per_step: int = 1
+
+    def __init__(self, spec: LearnerSpec, config):
+        super().__init__(spec, config)
+        self.agent = BCAgent.create(spec.seed, spec.obs_dim, spec.action_dim, spec.bc)
+        self.data = LabelledData(spec.obs_dim, spec.action_dim)
+        self.rng = np.random.default_rng([spec.seed, 7])
+
+    @property
+    def policy(self) -> BCAgent:
+        return self.agent
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return np.asarray(self.agent.eval_actions(observation[None]))[0]
+
+    def update(self, env_step: int) -> dict:
+        if env_step < self.spec.start_training or len(self.data) == 0:
+            return {}
+        info = {}
+        for _ in range(self.updates_per_step):
+            self.agent, info = self.agent.update(self.data.sample(self.rng, self.spec.bc.batch_size))
+        return info
+
+    def data_sizes(self) -> dict[str, int]:
+        return {"labelled": len(self.data)}
+
+    def state(self) -> dict:
+        return {"agent": serialization.to_bytes(self.agent), "data": self.data.state(),
+                "rng": self.rng.bit_generator.state}
+
+    def load_state(self, state: dict) -> None:
+        self.agent = serialization.from_bytes(self.agent, state["agent"])
+        self.data.load_state(state["data"])
+        self.rng.bit_generator.state = state["rng"]

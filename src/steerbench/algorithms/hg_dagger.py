@@ -1,0 +1,44 @@
+"""HG-DAgger (Kelly et al. 2019, "Michael et al." in the paper): behaviour cloning on human-gated corrections.
+
+The learner is a Gaussian policy fitted by maximum likelihood (``agents/bc.py``,
+the same tanh-Gaussian actor as SAC's) to the demos plus every state the human
+labelled: each intervening step's (s, a_h) joins the data, all with weight 1,
+and the policy is refitted continually as the data grow (``updates_per_step``
+gradient steps per env step) instead of in rounds.  The learner's own
+transitions are not used: HG-DAgger treats the human as the optimal expert.
+``hg_dagger_no_offline`` (the paper's Appendix A) starts without the demos, so
+it learns only from interventions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .base import BCLearner, LearnerSpec, Transition, register
+
+
+@dataclass(frozen=True)
+class HGDaggerConfig:
+    with_demos: bool = True  # the demos are part of the data from the start
+    updates_per_step: int = 1  # behaviour-cloning gradient steps per env step
+
+    def __post_init__(self) -> None:
+        if self.updates_per_step < 1:
+            raise ValueError(f"hg_dagger.updates_per_step: expected a positive integer, got {self.updates_per_step}")
+
+
+@register("hg_dagger")
+@register("hg_dagger_no_offline", with_demos=False)
+class HGDagger(BCLearner):
+    Config = HGDaggerConfig
+
+    def __init__(self, spec: LearnerSpec, config: HGDaggerConfig):
+        super().__init__(spec, config)
+        self.updates_per_step = config.updates_per_step
+        if config.with_demos:
+            for observation, action in zip(spec.demos.observations, spec.demos.actions):
+                self.data.add(observation, action)
+
+    def route(self, transition: Transition) -> None:
+        if transition.intervening:
+            self.data.add(transition.observation, transition.executed_action)

@@ -1,0 +1,31 @@
+"""HIL: human-in-the-loop off-policy RL (Luo et al. 2024b, HIL-SERL; the paper's Algorithm 1).
+
+Every executed transition goes to the replay buffer, the human's included, so
+the corrections reach the policy only through the critic (Bellman backups of
+the rewards the corrections earn, then policy extraction).  As in HIL-SERL,
+intervention transitions also join the demonstration buffer, the offline half
+of every symmetric minibatch (``interventions_to_offline: true``), so that
+they are sampled far more often than one row among the whole replay;
+Algorithm 1 itself only appends them to D_pi (set it false for that).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .base import SACLearner, Transition, register
+
+
+@dataclass(frozen=True)
+class HILConfig:
+    interventions_to_offline: bool = True  # HIL-SERL: interventions also join the demo half of the batch
+
+
+@register("hil")
+class HIL(SACLearner):
+    Config = HILConfig
+
+    def route(self, transition: Transition) -> None:
+        self.store(self.replay, transition)
+        if transition.intervening and self.config.interventions_to_offline:
+            self.store(self.offline, transition)

@@ -1,0 +1,108 @@
+"""Learning curves of the runs (Fig. 5 and its kin): success against env steps, one panel per task.
+
+Reads only the runs' ``metrics.csv`` files; which run each is comes from its
+path, ``.../runs/<task>/<algorithm>/<human>/seed<n>/metrics.csv`` (DESIGN.md,
+"Names").  Each algorithm is drawn as the mean over seeds with a seeded
+bootstrap 95 % band, in a colour fixed per algorithm across every figure.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from ..analysis.statistics import bootstrap_mean_ci
+from ..errors import InputError
+from .common import footnote, save_figure
+
+RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z_]+)/seed(?P<seed>\d+)/metrics\.csv$")
+METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
+TASK_ORDER = ("lift", "can", "square")
+ALGORITHM_STYLE = {  # name: (legend label, colour); fixed so every figure agrees
+    "steer": ("STEER", "#d62728"),
+    "steer_no_decay": ("STEER w/o decay", "#ff9896"),
+    "hil": ("HIL", "#1f77b4"),
+    "hg_dagger": ("HG-DAgger", "#2ca02c"),
+    "hg_dagger_no_offline": ("HG-DAgger (no offline)", "#98df8a"),
+    "rlif": ("RLIF", "#9467bd"),
+    "rlif_task_reward": ("RLIF + task reward", "#c5b0d5"),
+    "pvp": ("PVP", "#8c564b"),
+    "iwr": ("IWR", "#e377c2"),
+    "sirius": ("SIRIUS", "#7f7f7f"),
+}
+
+
+def read_run_metrics(paths) -> pd.DataFrame:
+    """One tidy table (task, algorithm, human, seed, env_step, success_rate, ...) from runs' metrics.csv files."""
+    frames = []
+    for path in paths:
+        match = RUN_PATH.search(Path(path).as_posix())
+        if not match:
+            raise InputError(f"{path}: not a run's metrics.csv (expected .../runs/<task>/<algorithm>/<human>/seed<n>/metrics.csv)")
+        table = pd.read_csv(path)
+        missing = [c for c in METRIC_COLUMNS if c not in table.columns]
+        if missing:
+            raise InputError(f"{path}: missing column(s) {missing}; expected a run's metrics.csv")
+        frames.append(table.assign(task=match["task"], algorithm=match["algorithm"], human=match["human"],
+                                   seed=int(match["seed"])))
+    if not frames:
+        raise InputError("no runs' metrics.csv given")
+    return pd.concat(frames, ignore_index=True)
+
+
+def curve_summary(metrics: pd.DataFrame, value: str = "success_rate") -> pd.DataFrame:
+    """Mean and bootstrap 95 % interval over seeds per (task, algorithm, env_step)."""
+    rows = []
+    for (task, algorithm, step), group in metrics.groupby(["task", "algorithm", "env_step"], sort=True):
+        mean, low, high = bootstrap_mean_ci(group[value].to_numpy())
+        rows.append({"task": task, "algorithm": algorithm, "env_step": step, "mean": mean, "low": low,
+                     "high": high, "seeds": len(group)})
+    return pd.DataFrame(rows)
+
+
+def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, caption: str,
+                    value: str = "success_rate", ylabel: str = "success rate") -> list[Path]:
+    """One panel per task: ``value`` against env steps for each of ``algorithms`` present."""
+    metrics = metrics[metrics["algorithm"].isin(algorithms)]
+    if metrics.empty:
+        raise InputError(f"{title}: none of the runs is of {list(algorithms)}")
+    tasks = [t for t in TASK_ORDER if t in set(metrics["task"])] + sorted(set(metrics["task"]) - set(TASK_ORDER))
+    summary = curve_summary(metrics, value)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 1.0, 3.6), squeeze=False)
+    for ax, task in zip(axes[0], tasks):
+        for algorithm in algorithms:
+            curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
+            if curve.empty:
+                continue
+            label, colour = ALGORITHM_STYLE.get(algorithm, (algorithm, None))
+            ax.plot(curve["env_step"], curve["mean"], color=colour, label=label, linewidth=1.6)
+            ax.fill_between(curve["env_step"], curve["low"], curve["high"], color=colour, alpha=0.18, linewidth=0)
+        ax.set_title(task.capitalize())
+        ax.set_xlabel("environment steps")
+        ax.grid(alpha=0.3)
+        if value == "success_rate":
+            ax.set_ylim(-0.03, 1.03)
+    axes[0][0].set_ylabel(ylabel)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    for ax in axes[0][1:]:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            if label not in labels:
+                handles.append(handle), labels.append(label)
+    fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.08, 0.82, 1))
+    footnote(fig, caption)
+    return save_figure(fig, out_stem)
+
+
+def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
+    """Scale, seeds per curve and the human model(s), for the footnote."""
+    seeds = metrics.groupby(["task", "algorithm"])["seed"].nunique()
+    humans = ", ".join(sorted(set(metrics["human"])))
+    source = "synthetic panel (live)" if humans == "panel" else f"simulated human: {humans}"
+    seed_text = f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}"
+    return (f"scale: {scale}; {seed_text} seed(s) per curve, mean with seeded bootstrap 95 % band; "
+            f"{source}; success of the policy alone on seeded evaluation episodes.")

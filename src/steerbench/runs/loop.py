@@ -1,0 +1,328 @@
+"""The one interactive loop: act, let the human gate and act, route, update, evaluate, checkpoint.
+
+Every learning algorithm runs through :class:`InteractiveLoop` unchanged:
+
+1. the learner proposes an action (``algorithm.act``);
+2. the supervisor (a simulated human, the synthetic panel, a person at a
+   device, or nobody) may take over for a segment
+   (:class:`~steerbench.runs.mixture.RolloutMixture`);
+3. the environment runs the executed action and the algorithm routes the
+   transition (``algorithm.route``);
+4. the algorithm learns (``algorithm.update``: one jitted call per env step);
+5. at every multiple of ``eval_every`` env steps (and at 0), the policy alone
+   plays ``eval_episodes`` seeded episodes in a separate environment, so
+   training episodes are never cut, and a metrics row is written.
+
+State (agent, buffers, generators, counters, rows so far) is saved to
+``state.pkl`` at the first episode boundary after each evaluation; a run
+started again on the same folder continues from there and reaches the same
+numbers as one never interrupted.  ``metrics.csv``, ``run.json``,
+``takeovers.parquet`` and ``final.msgpack`` are written only when the run is
+complete (``progress.csv`` shows the rows while it runs), so a killed run
+never leaves a half-written result that Snakemake could take as complete.
+
+Training episode ``i`` of seed ``s`` resets with ``RUN_SEED_BASE + s * 1_000_003 + i``;
+evaluation episode ``j`` with ``eval_seed + j``, the same for every run.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import pickle
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from ..agents.bc import BCConfig
+from ..agents.sac import SACConfig
+from ..errors import InputError
+from ..data.interventions import write_interventions
+from ..fileio import atomic_write_bytes, atomic_write_text
+from .mixture import Decision, MixedStep, RolloutMixture, Supervisor
+from .checkpoint import checkpoint_bytes
+from .evaluation import evaluate
+from .learner import Learner, Transition
+
+METRIC_COLUMNS = ("env_step", "success_rate", "eval_return", "interventions", "intervention_steps",
+                  "intervention_rate", "train_episodes", "train_success", "wall_s")
+TIMING_PARTS = ("env", "human", "act", "update", "evaluation", "bookkeeping")  # bookkeeping: all the rest
+RUN_SEED_BASE = 20_000_000  # apart from the experts' training seeds (10_000_000 + ...) and every eval/test seed
+RECENT_EPISODES = 20
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """``runs:`` block for one task (its budget picked out).  Learner defaults are the paper's Table 4."""
+
+    total_steps: int = 40_000  # env steps (the paper: about 40k in simulation)
+    start_training: int = 1_000  # env steps before the first update
+    eval_every: int = 2_000
+    eval_episodes: int = 20
+    eval_seed: int = 300_000  # evaluation episode j resets with eval_seed + j (apart from the experts' seeds)
+    replay_capacity: int = 1_000_000
+    rate_window: int = 1_000  # env steps over which intervention_rate is measured
+    log_every: int = 1_000
+    sac: SACConfig = field(default_factory=SACConfig)
+    bc: BCConfig = field(default_factory=BCConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("total_steps", "eval_every", "eval_episodes", "replay_capacity", "rate_window", "log_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"runs.{name}: expected a positive integer, got {getattr(self, name)}")
+        if self.start_training < 0:
+            raise ValueError(f"runs.start_training: expected a non-negative integer, got {self.start_training}")
+
+
+class NoSupervisor:
+    """Nobody watching: the learner acts alone (RLPD from demos, or a run without a human)."""
+
+    def reset(self, seed: int) -> None:
+        pass
+
+    def decide(self, observation, policy_action) -> Decision:
+        return Decision(False)
+
+
+class StepTimer:
+    """Seconds per part of the loop: each ``mark(part)`` charges the time since the last mark to ``part``."""
+
+    def __init__(self, totals: dict | None = None):
+        self.totals = dict(totals or {part: 0.0 for part in TIMING_PARTS})
+        self._last = time.perf_counter()
+
+    def mark(self, part: str) -> None:
+        now = time.perf_counter()
+        self.totals[part] += now - self._last
+        self._last = now
+
+    def restart(self) -> None:
+        """Forget the time since the last mark (it belongs to nothing: a pause, a resume)."""
+        self._last = time.perf_counter()
+
+    @property
+    def elapsed(self) -> float:
+        return sum(self.totals.values())
+
+    def split(self, steps: int) -> dict:
+        """Milliseconds per env step per part, and each part's share of the loop's time."""
+        total = max(self.elapsed, 1e-12)
+        per_step = {f"{part}_ms": round(1000 * seconds / max(steps, 1), 4) for part, seconds in self.totals.items()}
+        shares = {f"{part}_share": round(seconds / total, 4) for part, seconds in self.totals.items()}
+        return {**per_step, **shares}
+
+
+class InteractiveLoop:
+    """One run of ``algorithm`` with ``supervisor`` in ``env``, writing into ``out_dir``; ``run()`` resumes."""
+
+    def __init__(self, env, eval_env, algorithm: Learner, supervisor: Supervisor | None, config: RunConfig,
+                 out_dir: str | Path, seed: int = 0, record: dict | None = None, source: str = "simulated human: unnamed",
+                 log: Callable = print):
+        self.env, self.eval_env = env, eval_env
+        self.algorithm = algorithm
+        self.mixture = RolloutMixture(supervisor or NoSupervisor())
+        self.config = config
+        self.out_dir = Path(out_dir)
+        self.seed = seed
+        self.record = dict(record or {})  # what run.json says about this run besides the results
+        self.source = source  # the takeover log's provenance ("simulated human: stagnation", ...)
+        self.log = log
+        self.step = 0
+        self.episode = 0
+        self.takeovers = 0
+        self.intervention_steps = 0
+        self.recent_flags: deque = deque(maxlen=config.rate_window)
+        self.recent_success: deque = deque(maxlen=RECENT_EPISODES)
+        self.rows: list[dict] = []
+        self.log_columns: dict[str, list] = {name: [] for name in
+                                             ("episode", "t", "observation", "policy_action", "executed_action",
+                                              "intervening", "learner_step", "episode_success")}
+        self.timer = StepTimer()
+
+    # -- state on disk -----------------------------------------------------------------
+
+    @property
+    def state_path(self) -> Path:
+        return self.out_dir / "state.pkl"
+
+    def _counters(self) -> dict:
+        return {name: getattr(self, name) for name in ("step", "episode", "takeovers", "intervention_steps",
+                                                       "rows", "log_columns")}
+
+    def save_state(self) -> None:
+        state = {**self._counters(), "recent_flags": list(self.recent_flags),
+                 "recent_success": list(self.recent_success), "timing": self.timer.totals,
+                 "algorithm": self.algorithm.state(), "settings": self.record.get("settings")}
+        atomic_write_bytes(self.state_path, pickle.dumps(state))
+
+    def load_state(self) -> bool:
+        if not self.state_path.is_file():
+            return False
+        try:
+            state = pickle.loads(self.state_path.read_bytes())
+        except (pickle.UnpicklingError, EOFError) as error:
+            raise InputError(f"{self.state_path}: unreadable resume state ({error}); delete it to start afresh") from None
+        if state.get("settings") != self.record.get("settings"):
+            raise InputError(f"{self.state_path}: holds a run with other settings than these; move the folder "
+                             f"away (or delete state.pkl) to start afresh")
+        for name, value in state.items():
+            if name in self._counters():
+                setattr(self, name, value)
+        self.recent_flags.extend(state["recent_flags"])
+        self.recent_success.extend(state["recent_success"])
+        self.timer = StepTimer(state["timing"])
+        self.algorithm.load_state(state["algorithm"])
+        return True
+
+    def _write_progress(self) -> None:
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=METRIC_COLUMNS)
+        writer.writeheader()
+        writer.writerows(self.rows)
+        atomic_write_text(self.out_dir / "progress.csv", buffer.getvalue())
+        return buffer.getvalue()
+
+    # -- the pieces of a step -------------------------------------------------------------
+
+    def _evaluate(self) -> None:
+        result = evaluate(self.algorithm.policy, self.eval_env, self.config.eval_episodes, self.config.eval_seed)
+        self.timer.mark("evaluation")
+        row = {
+            "env_step": self.step,
+            "success_rate": result["success_rate"],
+            "eval_return": result["return"],
+            "interventions": self.takeovers,
+            "intervention_steps": self.intervention_steps,
+            "intervention_rate": round(float(np.mean(self.recent_flags)), 6) if self.recent_flags else 0.0,
+            "train_episodes": self.episode,
+            "train_success": round(float(np.mean(self.recent_success)), 4) if self.recent_success else 0.0,
+            "wall_s": round(self.timer.elapsed, 2),
+        }
+        self.rows.append(row)
+        self._write_progress()
+        self.log(f"[eval] step {self.step}/{self.config.total_steps}: success {row['success_rate']:.0%} "
+                 f"over {self.config.eval_episodes} episodes, return {row['eval_return']:.2f}, "
+                 f"{self.takeovers} takeovers ({self.intervention_steps} steps) so far")
+
+    def _log_step(self, t: int, observation, routed: MixedStep) -> None:
+        columns = self.log_columns
+        columns["episode"].append(self.episode)
+        columns["t"].append(t)
+        columns["observation"].append(observation)
+        columns["policy_action"].append(routed.policy_action)
+        columns["executed_action"].append(routed.executed_action)
+        columns["intervening"].append(routed.intervening)
+        columns["learner_step"].append(self.step - t)  # the schema's learner step: the episode's first env step
+
+    def _progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
+        seconds = max(time.perf_counter() - window_start, 1e-9)
+        success = np.mean(self.recent_success) if self.recent_success else 0.0
+        sizes = ", ".join(f"{name} {size}" for name, size in self.algorithm.data_sizes().items())
+        losses = "".join(f", {name} {float(info[name]):.3f}" for name in ("critic_loss", "actor_loss", "bc_nll",
+                                                                           "steer_weight") if name in info)
+        self.log(f"[train] step {self.step}/{self.config.total_steps}: training success {success:.0%} "
+                 f"(last {len(self.recent_success)} episodes), {self.takeovers} takeovers, intervention rate "
+                 f"{np.mean(self.recent_flags) if self.recent_flags else 0:.1%}, {window_steps / seconds:.1f} env "
+                 f"steps/s; {sizes}{losses}")
+
+    # -- the loop -------------------------------------------------------------------------------
+
+    def run(self) -> list[dict]:
+        config, timer = self.config, self.timer
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if self.load_state():
+            self.log(f"[resume] from {self.state_path}: step {self.step}, {len(self.rows)} evaluations done")
+            timer = self.timer
+        timer.restart()
+        window_start, window_steps, info = time.perf_counter(), 0, {}
+        checkpoint_due = False
+        episode_over, t = True, 0
+        while True:
+            if not self.rows or (self.step % config.eval_every == 0 and self.rows[-1]["env_step"] != self.step):
+                timer.mark("bookkeeping")
+                self._evaluate()
+                checkpoint_due = True
+            if episode_over:
+                if checkpoint_due:
+                    timer.mark("bookkeeping")
+                    self.save_state()
+                    checkpoint_due = False
+                if self.step >= config.total_steps:
+                    break
+                seed = RUN_SEED_BASE + self.seed * 1_000_003 + self.episode
+                timer.mark("bookkeeping")
+                observation, _ = self.env.reset(seed=seed)
+                timer.mark("env")
+                self.mixture.reset(seed)
+                timer.mark("human")
+                episode_over, t = False, 0
+            if self.step >= config.total_steps:  # the budget ended mid-episode, after its last evaluation
+                break
+            observation = np.asarray(observation, np.float32)
+            timer.mark("bookkeeping")
+            proposed = self.algorithm.act(observation)
+            timer.mark("act")
+            routed = self.mixture.step(observation, proposed)
+            timer.mark("human")
+            next_observation, reward, terminated, truncated, env_info = self.env.step(routed.executed_action)
+            timer.mark("env")
+            next_observation = np.asarray(next_observation, np.float32)
+            self.algorithm.route(Transition(
+                observation=observation, policy_action=routed.policy_action, executed_action=routed.executed_action,
+                reward=float(reward), terminated=bool(terminated), next_observation=next_observation,
+                intervening=routed.intervening, onset=routed.onset, env_step=self.step,
+            ))
+            self._log_step(t, observation, routed)
+            self.step += 1
+            t += 1
+            window_steps += 1
+            self.takeovers += int(routed.onset)
+            self.intervention_steps += int(routed.intervening)
+            self.recent_flags.append(routed.intervening)
+            timer.mark("bookkeeping")
+            info = self.algorithm.update(self.step) or info
+            timer.mark("update")
+            observation = next_observation
+            if terminated or truncated:
+                success = bool(env_info.get("success", terminated))
+                self.recent_success.append(success)
+                self.log_columns["episode_success"].extend([success] * t)
+                self.episode += 1
+                episode_over = True
+            if self.step % config.log_every == 0:
+                self._progress_line(window_start, window_steps, info)
+                window_start, window_steps = time.perf_counter(), 0
+        timer.mark("bookkeeping")
+        return self.finish()
+
+    def finish(self) -> list[dict]:
+        """Write the complete run: final checkpoint, takeover log, run.json, then metrics.csv last."""
+        self.save_state()
+        policy = self.algorithm.policy
+        atomic_write_bytes(self.out_dir / "final.msgpack", checkpoint_bytes(policy, with_critic=hasattr(policy, "critic")))
+        write_interventions(self.takeover_log(), self.out_dir / "takeovers.parquet")
+        record = {**self.record, "seed": self.seed, "env_steps": self.step, "episodes": self.episode,
+                  "takeovers": self.takeovers, "intervention_steps": self.intervention_steps,
+                  "wall_s": self.rows[-1]["wall_s"] if self.rows else 0.0,
+                  "time_per_step": self.timer.split(self.step)}
+        atomic_write_text(self.out_dir / "run.json", json.dumps(record, indent=2, default=str) + "\n")
+        atomic_write_text(self.out_dir / "metrics.csv", self._write_progress())
+        return self.rows
+
+    def takeover_log(self) -> pd.DataFrame:
+        """Every training step in the intervention schema (``data/interventions.py``); finished episodes only."""
+        columns = self.log_columns
+        n = len(columns["episode_success"])
+        table = pd.DataFrame({name: values[:n] for name, values in columns.items()})
+        table.insert(0, "task", getattr(self.env, "task", "unknown"))
+        table.insert(1, "participant", f"seed{self.seed}")
+        table["source"] = self.source
+        for name in ("observation", "policy_action", "executed_action"):
+            table[name] = table[name].map(lambda v: np.asarray(v, np.float32))
+        return table

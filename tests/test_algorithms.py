@@ -1,0 +1,259 @@
+"""The learning algorithms: routing of hand-made transition streams, their losses, and the registry's contract."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from steerbench.agents.distributions import tanh_gaussian_log_prob
+from steerbench.algorithms import ALGORITHMS, LearnerSpec, Transition, algorithm_config, make_algorithm
+from steerbench.algorithms.steer import pair_weights
+from steerbench.config import ConfigError
+from steerbench.envs.point_mass import point_mass_demos
+
+from point_mass_runs import TINY_BC, TINY_SAC, point_mass_loop
+
+DEMOS = point_mass_demos(2)
+
+
+def spec(**changes) -> LearnerSpec:
+    base = dict(obs_dim=2, action_dim=1, demos=DEMOS, seed=0, sac=TINY_SAC, bc=TINY_BC, replay_capacity=100,
+                start_training=0)
+    return LearnerSpec(**{**base, **changes})
+
+
+def transition(step: int, intervening: bool = False, onset: bool = False, reward: float = 0.0) -> Transition:
+    """Step ``step`` of a hand-made stream: observation [step, 0.5]; the human acts +0.9, the learner -0.3."""
+    return Transition(
+        observation=np.array([step, 0.5], np.float32), policy_action=np.array([-0.3], np.float32),
+        executed_action=np.array([0.9 if intervening else -0.3], np.float32), reward=reward,
+        terminated=reward > 0, next_observation=np.array([step + 1, 0.5], np.float32),
+        intervening=intervening, onset=onset, env_step=step,
+    )
+
+
+# learner, learner, takeover of 3 steps (onset at 2), learner, success
+STREAM = [transition(0), transition(1), transition(2, True, True), transition(3, True), transition(4, True),
+          transition(5), transition(6, reward=1.0)]
+
+
+def routed(name: str, **settings):
+    algorithm = make_algorithm(name, spec(), settings)
+    for step in STREAM:
+        algorithm.route(step)
+    return algorithm
+
+
+def rows(buffer) -> np.ndarray:
+    """The steps (observation[0]) of a replay buffer's rows, in insertion order."""
+    return buffer.data["observations"][: len(buffer), 0]
+
+
+def test_registry_has_every_algorithm_of_the_issue():
+    assert {"steer", "steer_no_decay", "hil", "hg_dagger", "hg_dagger_no_offline", "rlif",
+            "rlif_task_reward"} <= set(ALGORITHMS)
+    assert algorithm_config("steer_no_decay").decay == 0.0
+    assert algorithm_config("steer").decay == 5e-4
+    assert algorithm_config("rlif_task_reward").task_reward is True
+    assert algorithm_config("hg_dagger_no_offline").with_demos is False
+
+
+def test_bad_algorithm_settings_name_the_path():
+    with pytest.raises(ConfigError, match=r"algorithms\.steer\.decay: expected a number"):
+        algorithm_config("steer", {"decay": "fast"})
+    with pytest.raises(ConfigError, match=r"algorithms\.steer: steer\.decay: expected epsilon in \[0, 1\)|steer\.decay"):
+        algorithm_config("steer", {"decay": 1.5})
+    with pytest.raises(ConfigError, match=r"algorithms\.hil: unknown key\(s\) \['decay'\]"):
+        algorithm_config("hil", {"decay": 0.1})
+    with pytest.raises(ConfigError, match="algorithm 'dagger': expected one of"):
+        algorithm_config("dagger")
+
+
+# -- routing ------------------------------------------------------------------------------
+
+
+def test_steer_routes_policy_steps_to_replay_and_pairs_to_intervene():
+    steer = routed("steer")
+    assert list(rows(steer.replay)) == [0, 1, 5, 6]
+    pairs = steer.interventions
+    assert list(pairs.observations[: len(pairs), 0]) == [2, 3, 4]
+    assert np.allclose(pairs.actions[: len(pairs), 0], 0.9)  # the human's action, not the learner's
+    assert len(steer.offline) == len(DEMOS)  # demos only
+
+
+def test_steer_can_also_give_the_critic_the_human_transitions():
+    steer = routed("steer", human_transitions_to_replay=True)
+    assert list(rows(steer.replay)) == [0, 1, 2, 3, 4, 5, 6]
+    assert len(steer.interventions) == 3
+
+
+def test_hil_puts_everything_in_replay_and_interventions_in_the_offline_half():
+    hil = routed("hil")
+    assert list(rows(hil.replay)) == [0, 1, 2, 3, 4, 5, 6]
+    assert np.allclose(hil.replay.data["actions"][2:5, 0], 0.9)
+    assert list(rows(hil.offline)[len(DEMOS):]) == [2, 3, 4]
+    assert len(routed("hil", interventions_to_offline=False).offline) == len(DEMOS)
+
+
+def test_rlif_penalises_the_takeovers_first_step_only():
+    rlif = routed("rlif")
+    assert list(rlif.replay.data["rewards"][:7]) == [0, 0, -1, 0, 0, 0, 0]  # the success reward is dropped
+    assert np.all(rlif.offline.data["rewards"][: len(DEMOS)] == 0)
+    assert rlif.sac.target_clip == (-1.0, 0.0)
+    with_task = routed("rlif_task_reward")
+    assert list(with_task.replay.data["rewards"][:7]) == [0, 0, -1, 0, 0, 0, 1]
+    assert np.array_equal(with_task.offline.data["rewards"][: len(DEMOS)], DEMOS.rewards)
+    assert with_task.sac.target_clip == (-1.0, 1.0)
+
+
+def test_hg_dagger_learns_from_demos_and_human_labels_only():
+    dagger = routed("hg_dagger")
+    assert len(dagger.data) == len(DEMOS) + 3
+    assert np.allclose(dagger.data.actions[len(DEMOS): len(dagger.data), 0], 0.9)
+    no_offline = routed("hg_dagger_no_offline")
+    assert len(no_offline.data) == 3
+    assert list(no_offline.data.observations[:3, 0]) == [2, 3, 4]
+
+
+# -- losses ---------------------------------------------------------------------------------
+
+
+def test_steer_weight_after_n_actor_updates_is_one_minus_epsilon_to_the_n():
+    eps = 0.01
+    steer = make_algorithm("steer", spec(), {"decay": eps})
+    for step in STREAM[:3]:  # one pair, stored before any update
+        steer.route(step)
+    for n in range(1, 6):
+        steer.update(env_step=n)
+        assert steer.actor_updates == n
+        weights = steer.actor_extra()["weights"]
+        assert np.allclose(weights, (1 - eps) ** n, rtol=1e-6)
+    # a pair stored now starts again at lambda_0
+    steer.route(transition(9, True, True))
+    assert np.isclose(pair_weights(np.array([0, 5]), 5, 1.0, eps)[1], 1.0)
+    assert np.allclose(pair_weights(np.array([0, 5]), 8, 2.0, eps), 2.0 * (1 - eps) ** np.array([8, 3]))
+    assert np.allclose(make_algorithm("steer_no_decay", spec(), {}).config.decay, 0.0)
+
+
+def test_steer_extra_loss_is_the_weighted_negative_log_likelihood():
+    steer = make_algorithm("steer", spec(), {})
+    extra = {"observations": np.array([[0.1, 0.5], [0.4, 0.9]], np.float32),
+             "actions": np.array([[0.5], [-0.2]], np.float32), "weights": np.array([1.0, 0.25], np.float32)}
+    params = steer.agent.actor.params
+    term, info = steer.agent.extra_actor_loss(params, extra)
+    means, log_stds = steer.agent.actor.apply_fn({"params": params}, extra["observations"])
+    log_probs = np.asarray(tanh_gaussian_log_prob(means, log_stds, extra["actions"]))
+    assert np.isclose(float(term), np.mean(extra["weights"] * -log_probs), rtol=1e-5)
+    zero, _ = steer.agent.extra_actor_loss(params, {**extra, "weights": np.zeros(2, np.float32)})
+    assert float(zero) == 0.0
+
+
+def test_steer_actor_loss_includes_the_intervention_term():
+    """With D_intervene empty the update equals plain SAC's; with pairs it does not."""
+    plain = make_algorithm("hil", spec(), {"interventions_to_offline": False})
+    steer = make_algorithm("steer", spec(), {})
+    for algorithm in (plain, steer):
+        for step in STREAM[:2]:
+            algorithm.route(step)
+    assert np.isclose(float(plain.update(1)["actor_loss"]), float(steer.update(1)["actor_loss"]), rtol=1e-5)
+    steer.route(transition(7, True, True))
+    info = steer.update(2)
+    assert float(info["steer_weight"]) > 0 and np.isfinite(float(info["steer_nll"]))
+
+
+def test_hg_dagger_loss_is_pure_likelihood():
+    dagger = routed("hg_dagger_no_offline")
+    batch = {"observations": dagger.data.observations[:3], "actions": dagger.data.actions[:3],
+             "weights": np.ones(3, np.float32)}
+    agent = dagger.agent
+    means, log_stds = agent.actor.apply_fn({"params": agent.actor.params}, batch["observations"])
+    expected = -np.mean(np.asarray(tanh_gaussian_log_prob(means, log_stds, batch["actions"])))
+    _, info = agent.update(batch)
+    assert np.isclose(float(info["bc_nll"]), expected, rtol=1e-5)
+
+
+def test_nothing_is_learned_before_start_training_or_without_data():
+    assert make_algorithm("steer", spec(start_training=10), {}).update(5) == {}
+    assert make_algorithm("hg_dagger_no_offline", spec(), {}).update(5) == {}
+
+
+# -- the contract, for every registered algorithm ---------------------------------------------
+
+
+class Killed(Exception):
+    pass
+
+
+def kill_at(prefix: str):
+    def log(line: str) -> None:
+        if line.startswith(prefix):
+            raise Killed(line)
+    return log
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_contract_on_the_point_mass(name, tmp_path):
+    """Finite losses, metrics in the schema, same seed same numbers, and an interrupted run resumes to them."""
+    infos = []
+    loop = point_mass_loop(name, tmp_path / "a")
+    update = loop.algorithm.update
+    loop.algorithm.update = lambda step: infos.append(update(step)) or infos[-1]
+    first = loop.run()
+    losses = [float(v) for info in infos for k, v in info.items() if k.endswith("loss") or k.endswith("nll")]
+    assert losses and np.all(np.isfinite(losses))
+    table = pd.read_csv(tmp_path / "a" / "metrics.csv")
+    assert list(table["env_step"]) == [0, 100, 200, 300]
+    assert table["interventions"].is_monotonic_increasing and table["intervention_steps"].iloc[-1] > 0
+    assert table["success_rate"].between(0, 1).all()
+    assert strip_wall(point_mass_loop(name, tmp_path / "b").run()) == strip_wall(first)
+
+    # Stopped between its first and second evaluations: the rerun resumes and reaches the same rows.
+    with pytest.raises(Killed):
+        point_mass_loop(name, tmp_path / "c", log=kill_at("[train] step 200")).run()
+    assert not (tmp_path / "c" / "metrics.csv").exists()
+    resumed = point_mass_loop(name, tmp_path / "c")
+    assert strip_wall(resumed.run()) == strip_wall(first)
+    assert resumed.rows[0]["env_step"] == 0 and len(resumed.rows) == 4
+
+
+def test_a_run_killed_with_sigkill_resumes_to_the_same_numbers(tmp_path):
+    """SIGKILL at an arbitrary moment after the first checkpoint; the rerun continues from state.pkl."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    script = str(Path(__file__).with_name("point_mass_runs.py"))
+    whole = tmp_path / "whole"
+    subprocess.run([sys.executable, script, "steer", str(whole), "400"], check=True, capture_output=True)
+    killed = tmp_path / "killed"
+    process = subprocess.Popen([sys.executable, script, "steer", str(killed), "400"], stdout=subprocess.PIPE, text=True)
+    for line in process.stdout:  # wait until it is past its second evaluation, mid-way
+        if line.startswith("[train] step 200"):
+            break
+    time.sleep(0.3)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert not (killed / "metrics.csv").exists() and (killed / "state.pkl").exists()
+    rerun = subprocess.run([sys.executable, script, "steer", str(killed), "400"], check=True, capture_output=True, text=True)
+    assert "[resume]" in rerun.stdout
+    columns = lambda path: pd.read_csv(path).drop(columns="wall_s")  # noqa: E731
+    pd.testing.assert_frame_equal(columns(killed / "metrics.csv"), columns(whole / "metrics.csv"))
+
+
+def test_the_takeover_log_follows_the_intervention_schema(tmp_path):
+    from steerbench.data.interventions import validate_interventions
+
+    loop = point_mass_loop("hil", tmp_path)
+    loop.run()
+    log = pd.read_parquet(tmp_path / "takeovers.parquet")
+    table = validate_interventions(log, "takeovers.parquet")
+    assert table["intervening"].sum() == loop.intervention_steps
+    takeover = table[table["intervening"]].iloc[0]
+    assert takeover["executed_action"][0] != takeover["policy_action"][0]  # the human's action, and the learner's
+
+
+def strip_wall(rows):
+    return [{k: v for k, v in row.items() if k != "wall_s"} for row in rows]
