@@ -132,3 +132,51 @@ def test_the_humans_block_is_the_code_s_defaults(config):
     assert dataclass_from_mapping(FitConfig, humans["fit"], "humans.fit") == FitConfig()
     for name, params in humans["gates"].items():
         assert make_gate(name, params) == make_gate(name), name
+
+
+# -- the run grid and one run's settings ---------------------------------------------------------
+
+
+def test_the_smoke_grid_runs_every_algorithm_and_every_human_model(config):
+    from steerbench.algorithms import ALGORITHMS
+    from steerbench.config import run_grid
+    from steerbench.humans.models import HUMAN_MODELS
+
+    runs = run_grid(resolve_scale(config, "smoke"))
+    assert {r["algorithm"] for r in runs} == set(ALGORITHMS)
+    assert {r["human"] for r in runs} == set(HUMAN_MODELS)
+    assert len(runs) == len({tuple(r.values()) for r in runs})  # no run twice
+
+
+def test_the_lite_grid_is_the_main_comparison_on_lift_with_three_seeds(config):
+    from steerbench.config import run_grid
+
+    runs = run_grid(resolve_scale(config, "lite"))
+    assert {r["algorithm"] for r in runs} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif"}
+    assert {(r["task"], r["human"]) for r in runs} == {("lift", "stagnation")}
+    assert sorted({r["seed"] for r in runs}) == [0, 1, 2]
+
+
+def test_a_grid_task_outside_the_scale_is_refused(config):
+    from steerbench.config import run_grid
+
+    resolved = resolve_scale(config, "smoke")
+    resolved["runs"]["grid"] = [{"tasks": ["kitchen"], "algorithms": ["steer"], "humans": ["random"], "seeds": [0]}]
+    with pytest.raises(ConfigError, match=r"runs.grid\[0\].tasks: 'kitchen' is not among"):
+        run_grid(resolved)
+
+
+def test_run_settings_pick_per_task_values(config):
+    from steerbench.algorithms import algorithm_config
+    from steerbench.config import dataclass_from_mapping, run_settings_for
+    from steerbench.runs.loop import RunConfig
+
+    resolved = resolve_scale(config, "paper")
+    lift, can = (run_settings_for(resolved, task, "steer") for task in ("lift", "can"))
+    assert lift["algorithm"]["decay"] == 5e-4 and can["algorithm"]["decay"] == 1e-4  # Table 4
+    assert algorithm_config("steer", can["algorithm"]).decay == 1e-4
+    run = dataclass_from_mapping(RunConfig, lift["runs"], "runs")
+    assert run.total_steps == 40000 and run.sac.utd_ratio == 5 and run.sac.bc_weight == 0.0
+    assert set(lift) == {"env", "runs", "algorithm", "humans"} and "grid" not in lift["runs"]
+    with pytest.raises(ConfigError, match=r"runs.sac.utd_ratio: expected an integer"):
+        dataclass_from_mapping(RunConfig, {**lift["runs"], "sac": {"utd_ratio": "five"}}, "runs")

@@ -47,3 +47,52 @@ def test_curves_mark_the_selected_checkpoints_and_show_calibration(tmp_path):
     labels = [t.get_text() for t in top.get_legend().get_texts()]
     assert labels == ["evaluation", "pi* (test 97%)", "pi_h (test 55%)"]
     assert [t.get_text() for t in bottom.get_legend().get_texts()] == ["bias", "mean |error|"]
+
+
+def made_up_runs(tmp_path):
+    """Two tasks, three algorithms, two seeds, three evaluations each, as runs' metrics.csv files."""
+    paths = []
+    for task in ("lift", "can"):
+        for algorithm, slope in (("steer", 0.4), ("hil", 0.1), ("hg_dagger", 0.2)):
+            for seed in (0, 1):
+                folder = tmp_path / "runs" / task / algorithm / "stagnation" / f"seed{seed}"
+                folder.mkdir(parents=True)
+                pd.DataFrame({"env_step": [0, 1000, 2000], "success_rate": [0.0, slope, min(1.0, 2 * slope + 0.1 * seed)],
+                              "interventions": [0, 5, 8], "intervention_steps": [0, 50, 80]}).to_csv(
+                    folder / "metrics.csv", index=False)
+                paths.append(folder / "metrics.csv")
+    return paths
+
+
+def test_fig5_has_a_panel_per_task_a_legend_entry_per_algorithm_and_a_footnote(tmp_path):
+    from steerbench.plots.run_curves import draw_run_curves, read_run_metrics, runs_caption
+
+    metrics = read_run_metrics(made_up_runs(tmp_path))
+    assert set(metrics["seed"]) == {0, 1} and set(metrics["algorithm"]) == {"steer", "hil", "hg_dagger"}
+    caption = runs_caption(metrics, "lite")
+    assert "scale: lite" in caption and "2 seed(s)" in caption and "simulated human: stagnation" in caption
+    fig = draw_run_curves(metrics, ["steer", "steer_no_decay", "hil", "hg_dagger"], "Fig. 5", caption)
+    panels = [ax for ax in fig.axes if ax.get_title()]
+    assert [ax.get_title() for ax in panels] == ["Lift", "Can"]
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["STEER", "HIL", "HG-DAgger"]  # absent ones left out
+    assert any("scale: lite" in t.get_text() for t in fig.texts)
+    steer = panels[0].get_lines()[0]
+    assert list(steer.get_xdata()) == [0, 1000, 2000]
+    assert list(steer.get_ydata()) == pytest.approx([0.0, 0.4, 0.85])  # the mean over the two seeds
+
+
+def test_bootstrap_interval_is_seeded_and_brackets_the_mean():
+    from steerbench.analysis.statistics import bootstrap_mean_ci
+
+    mean, low, high = bootstrap_mean_ci([0.2, 0.4, 0.9])
+    assert low <= mean <= high and mean == pytest.approx(0.5)
+    assert bootstrap_mean_ci([0.2, 0.4, 0.9]) == (mean, low, high)
+    assert bootstrap_mean_ci([0.3]) == (0.3, 0.3, 0.3)
+
+
+def test_a_metrics_file_outside_the_run_layout_is_refused(tmp_path):
+    from steerbench.plots.run_curves import read_run_metrics
+
+    pd.DataFrame({"env_step": [0], "success_rate": [0.0]}).to_csv(tmp_path / "metrics.csv", index=False)
+    with pytest.raises(ValueError, match="not a run's metrics.csv"):
+        read_run_metrics([tmp_path / "metrics.csv"])

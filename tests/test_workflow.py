@@ -154,3 +154,28 @@ def test_the_reproduction_renders_from_the_shipped_tables(workdir):
     assert not (workdir / "results/lite/experts").exists()  # nothing was recomputed
     markdown = (workdir / "figures/table1.md").read_text()
     assert "scale: lite" in markdown and "synthetic panel" in markdown
+
+
+def test_smoke_runs_every_fig5_algorithm_and_draws_fig5(workdir):
+    lift_only = override(workdir, "lift.yaml", json.dumps({"scales": {"smoke": {
+        "tasks": ["lift"], "humans": {"tasks": ["lift"]},
+        "runs": {"grid": [{"tasks": ["lift"], "algorithms": ["steer", "steer_no_decay", "hil", "hg_dagger", "rlif"],
+                           "humans": ["stagnation"], "seeds": [0]},
+                          {"tasks": ["lift"], "algorithms": ["hil"], "humans": ["random"], "seeds": [1]}]},
+    }}}))
+    result = snakemake(workdir, "--cores", "2", "results/smoke/figures/fig5.pdf", "results/smoke/runs/lift/hil/random/seed1/metrics.csv",
+                       "--configfile", lift_only)
+    assert result.returncode == 0, result.stdout + result.stderr
+    run = workdir / "results/smoke/runs/lift/steer/stagnation/seed0"
+    metrics = (run / "metrics.csv").read_text().splitlines()
+    assert metrics[0].startswith("env_step,success_rate,eval_return,interventions,intervention_steps,intervention_rate")
+    assert [line.split(",")[0] for line in metrics[1:]] == ["0", "60", "120"]
+    record = json.loads((run / "run.json").read_text())
+    assert record["algorithm"] == "steer" and record["human"] == "stagnation" and record["seed"] == 0
+    assert record["git_revision"] and record["versions"]["jax"] and record["experts"]["pi_star_step"] >= 0
+    assert record["human_model"]["gate"]["k"] >= 1 and record["settings"]["algorithm"]["decay"] == 5e-4
+    assert set(record["time_per_step"]) >= {"env_ms", "human_ms", "update_ms", "bookkeeping_ms"}
+    log = (workdir / "results/smoke/logs/runs/lift/steer/stagnation/seed0.log").read_text()
+    assert "[train] step 60/120" in log and "env steps/s" in log and "takeovers" in log
+    assert (workdir / "results/smoke/figures/fig5.png").is_file()
+    assert not (workdir / "figures").exists()

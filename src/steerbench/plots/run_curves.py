@@ -65,7 +65,13 @@ def curve_summary(metrics: pd.DataFrame, value: str = "success_rate") -> pd.Data
 
 def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, caption: str,
                     value: str = "success_rate", ylabel: str = "success rate") -> list[Path]:
-    """One panel per task: ``value`` against env steps for each of ``algorithms`` present."""
+    """:func:`draw_run_curves`, saved as ``<out_stem>.pdf`` and ``.png``."""
+    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel), out_stem)
+
+
+def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
+                    value: str = "success_rate", ylabel: str = "success rate"):
+    """One panel per task: ``value`` against env steps for each of ``algorithms`` present; the figure."""
     metrics = metrics[metrics["algorithm"].isin(algorithms)]
     if metrics.empty:
         raise InputError(f"{title}: none of the runs is of {list(algorithms)}")
@@ -95,7 +101,7 @@ def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, cap
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 0.82, 1))
     footnote(fig, caption)
-    return save_figure(fig, out_stem)
+    return fig
 
 
 def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
