@@ -142,7 +142,7 @@ def make_algorithm(name: str, spec: LearnerSpec, settings: dict | None = None) -
 def replay_from(transitions: Transitions, capacity: int, rewards: np.ndarray | None = None) -> ReplayBuffer:
     """A buffer holding ``transitions`` (with ``rewards`` in place of theirs, if given), room for ``capacity`` more."""
     buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1],
-                          len(transitions) + capacity)
+                          max(1, len(transitions) + capacity))
     if rewards is not None:
         transitions = replace(transitions, rewards=np.asarray(rewards, np.float32))
     buffer.insert_transitions(transitions)
@@ -166,13 +166,21 @@ class SACLearner(Algorithm):
         self.sac = self.learner_settings(spec.sac)
         self.agent = self.agent_class.create(spec.seed, spec.obs_dim, spec.action_dim, self.sac)
         self.replay = ReplayBuffer(spec.obs_dim, spec.action_dim, spec.replay_capacity)
-        self.offline = replay_from(spec.demos, spec.replay_capacity, self.demo_rewards(spec.demos))
+        self.offline = replay_from(spec.demos, self.offline_capacity(), self.demo_rewards(spec.demos))
         self.rng = np.random.default_rng([spec.seed, 7])  # minibatch sampling, apart from the agent's key
 
     # -- what subclasses override -------------------------------------------------------
 
     def learner_settings(self, sac: SACConfig) -> SACConfig:
         return sac
+
+    def offline_capacity(self) -> int:
+        """Rows the offline buffer may gain beyond the demos (none: only the demos are offline)."""
+        return 0
+
+    def update_actor(self, env_step: int) -> bool:
+        """Whether this update also steps the actor (the critic's steps always run)."""
+        return True
 
     def demo_rewards(self, demos: Transitions) -> np.ndarray:
         return demos.rewards
@@ -204,7 +212,8 @@ class SACLearner(Algorithm):
         if env_step < self.spec.start_training:
             return {}
         batch = sample_symmetric(self.replay, self.offline, self.rng, self.sac.batch_size, self.sac.utd_ratio)
-        self.agent, info = self.agent.update(batch, actor_extra=self.actor_extra())
+        self.agent, info = self.agent.update(batch, update_actor=self.update_actor(env_step),
+                                             actor_extra=self.actor_extra())
         return info
 
     def data_sizes(self) -> dict[str, int]:

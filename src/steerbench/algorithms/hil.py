@@ -25,6 +25,9 @@ class HILConfig:
 class HIL(SACLearner):
     Config = HILConfig
 
+    def offline_capacity(self) -> int:
+        return self.spec.replay_capacity if self.config.interventions_to_offline else 0
+
     def route(self, transition: Transition) -> None:
         self.store(self.replay, transition)
         if transition.intervening and self.config.interventions_to_offline:

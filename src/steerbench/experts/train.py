@@ -1,5 +1,9 @@
 """Train an RLPD expert: SAC from demonstrations with symmetric sampling, resumable.
 
+The expert trainer is the shared interactive loop (``runs/loop.py``) with
+nobody intervening and :class:`RLPDLearner` learning; this module adds only
+what differs: the warm start, the evaluation schedule and the records.
+
 Loop: optionally behaviour-clone the actor on the demos first
 (``bc_warmstart_steps``); act with the stochastic policy (after
 ``random_steps`` uniform actions), store the transition online, and from
@@ -32,10 +36,9 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import json
-import pickle
 import time
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -43,17 +46,18 @@ from typing import Callable
 import jax
 import numpy as np
 import optax
-from flax import serialization
 
 from ..agents.sac import SACAgent, SACConfig
-from ..data.demos import Transitions
-from ..data.replay import ReplayBuffer, sample_symmetric
+from ..algorithms.base import LearnerSpec, SACLearner
 from ..config import job_from_settings
-from ..errors import InputError
+from ..data.demos import Transitions
+from ..data.replay import ReplayBuffer
 from ..envs.tasks import EnvConfig
-from ..fileio import atomic_write_bytes
+from ..errors import InputError
+from ..fileio import atomic_write_bytes, atomic_write_text
 from ..runs.checkpoint import checkpoint_bytes
 from ..runs.evaluation import evaluate
+from ..runs.loop import InteractiveLoop
 
 EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
 
@@ -62,7 +66,6 @@ EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q
 # test seeds (test_seed + j), so the policy never trains on an episode it is
 # scored on, nor replays the demos' own initial states.
 TRAIN_SEED_BASE = 10_000_000
-RECENT_EPISODES = 20  # training episodes in the "recent success" of the progress lines and the rise trigger
 
 
 @dataclass(frozen=True)
@@ -150,17 +153,58 @@ def settings_compatible(saved, current: dict, defaults: dict) -> bool:
     return set(saved) <= set(current)
 
 
+# -- the learner: RLPD from demos ------------------------------------------------------
+
+
+class RLPDLearner(SACLearner):
+    """SAC with symmetric sampling of demos and online data (RLPD), with the expert recipe's two extras:
+    uniform random actions for the first ``random_steps``, and the actor frozen for
+    ``critic_warmup_steps`` after ``start_training`` (so a behaviour-cloned actor is not dragged away
+    by a critic that has not learned anything yet)."""
+
+    def __init__(self, spec: LearnerSpec, config: ExpertConfig):
+        super().__init__(spec, config)
+        # One generator for the warm start, the random actions and the minibatches, seeded by the seed
+        # alone and drawn in the same order as before the trainer moved onto the shared loop: an
+        # expert retrains to the same numbers as the shipped ones were trained to.
+        self.rng = np.random.default_rng(spec.seed)
+        self.acted = 0
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        self.acted += 1
+        if self.acted <= self.config.random_steps:
+            return self.rng.uniform(-1, 1, size=self.spec.action_dim).astype(np.float32)
+        return super().act(observation)
+
+    def update_actor(self, env_step: int) -> bool:
+        return env_step >= self.config.start_training + self.config.critic_warmup_steps
+
+    def state(self) -> dict:
+        return {**super().state(), "acted": self.acted}
+
+    def load_state(self, state: dict) -> None:
+        super().load_state(state)
+        self.acted = int(state["acted"])
+
+
 # -- the trainer ---------------------------------------------------------------------
 
 
-class ExpertTrainer:
-    """One expert's training run, writing into ``out_dir``; ``run()`` resumes if it can."""
+class ExpertTrainer(InteractiveLoop):
+    """One expert's training run on the shared loop (``runs/loop.py``), writing into ``out_dir``; resumable.
+
+    What differs from a learning run: nobody intervenes; evaluation comes at
+    episode boundaries, on the rise schedule, in the training env itself; each
+    evaluation saves a policy checkpoint and a row of ``eval.csv``; the budget
+    ends at the first episode boundary past ``total_steps``; and a resume may
+    grow the budget.
+    """
+
+    SEED_BASE = TRAIN_SEED_BASE
+    ends_mid_episode = False
+    log_steps = False
 
     def __init__(self, env, demos: Transitions, config: ExpertConfig, out_dir: str | Path, log: Callable = print):
-        self.env = env
-        self.config = config
-        self.out_dir = Path(out_dir)
-        self.log = log
         obs_dim = env.observation_space.shape[0]
         action_dim = env.action_space.shape[0]
         if demos.observations.shape[1] != obs_dim or demos.actions.shape[1] != action_dim:
@@ -168,97 +212,91 @@ class ExpertTrainer:
                 f"demos: observations/actions are {demos.observations.shape[1]}-D/{demos.actions.shape[1]}-D, "
                 f"the environment's {obs_dim}-D/{action_dim}-D (made with another env.action_mode?)"
             )
-        self.demos = buffer_from_transitions(demos)
-        self.online = ReplayBuffer(obs_dim, action_dim, config.replay_capacity)
-        self.agent = SACAgent.create(config.seed, obs_dim, action_dim, config.sac)
-        self.rng = np.random.default_rng(config.seed)
-        self.step = 0
-        self.episode = 0
+        spec = LearnerSpec(obs_dim=obs_dim, action_dim=action_dim, demos=demos, seed=config.seed, sac=config.sac,
+                           replay_capacity=config.replay_capacity, start_training=config.start_training)
+        super().__init__(env, env, RLPDLearner(spec, config), None, config, out_dir, seed=config.seed,
+                         record={"settings": self._resumable_settings(config)}, log=log)
         self.next_eval = 0  # evaluate the untrained policy first: the curve starts at step 0
-        self.elapsed = 0.0
-        self.eval_rows: list[dict] = []
-        self.recent: deque = deque(maxlen=RECENT_EPISODES)  # success of the latest training episodes
         self.bc_done = False
+        self._window_updates_from = 0
 
-    # -- checkpoints --------------------------------------------------------
+    # -- what the trainer's callers and tests look at ---------------------------------------
 
     @property
-    def state_path(self) -> Path:
-        return self.out_dir / "state.pkl"
+    def agent(self) -> SACAgent:
+        return self.algorithm.agent
 
-    def save_state(self) -> None:
-        state = {
-            "agent": serialization.to_bytes(self.agent),
-            "online": self.online.state(),
-            "rng": self.rng.bit_generator.state,
-            "step": self.step,
-            "episode": self.episode,
-            "next_eval": self.next_eval,
-            "elapsed": self.elapsed,
-            "eval_rows": self.eval_rows,
-            "bc_done": self.bc_done,
-            "recent": list(self.recent),
-            "settings": self._resumable_settings(),
-        }
-        atomic_write_bytes(self.state_path, pickle.dumps(state))
+    @property
+    def online(self) -> ReplayBuffer:
+        return self.algorithm.replay
 
-    def load_state(self) -> bool:
-        if not self.state_path.is_file():
-            return False
-        state = pickle.loads(self.state_path.read_bytes())
-        if not settings_compatible(state.get("settings"), self._resumable_settings(), self._default_settings()):
+    @property
+    def rng(self) -> np.random.Generator:
+        return self.algorithm.rng
+
+    @property
+    def eval_rows(self) -> list[dict]:
+        return self.rows
+
+    @eval_rows.setter
+    def eval_rows(self, rows: list[dict]) -> None:
+        self.rows = rows
+
+    @property
+    def recent(self):
+        return self.recent_success
+
+    # -- settings and state -----------------------------------------------------------
+
+    @staticmethod
+    def _resumable_settings(config: ExpertConfig) -> dict:
+        """The settings a resume must share with the saved run (the budget may grow)."""
+        settings = dataclasses.asdict(config)
+        settings.pop("total_steps")
+        return settings
+
+    def check_settings(self, saved) -> None:
+        defaults = self._resumable_settings(ExpertConfig())
+        current = self.record["settings"]
+        if not settings_compatible(saved, current, defaults):
             raise InputError(
                 f"{self.state_path}: holds a run with other experts settings than these (only total_steps may "
                 f"change between a run and its resume); move the folder away to start afresh. "
-                f"Saved: {state.get('settings')}; now: {self._resumable_settings()}"
+                f"Saved: {saved}; now: {current}"
             )
-        self.agent = serialization.from_bytes(self.agent, state["agent"])
-        self.online.load_state(state["online"])
-        self.rng.bit_generator.state = state["rng"]
-        for name in ("step", "episode", "next_eval", "elapsed", "eval_rows", "bc_done"):
-            setattr(self, name, state[name])
-        self.recent = deque(state.get("recent", []), maxlen=RECENT_EPISODES)
-        return True
 
-    def _default_settings(self) -> dict:
-        settings = dataclasses.asdict(ExpertConfig())
-        settings.pop("total_steps")
-        return settings
+    def extra_state(self) -> dict:
+        return {"next_eval": self.next_eval, "bc_done": self.bc_done}
 
-    def _resumable_settings(self) -> dict:
-        """The settings a resume must share with the saved run (the budget may grow)."""
-        settings = dataclasses.asdict(self.config)
-        settings.pop("total_steps")
-        return settings
+    def load_extra_state(self, state: dict) -> None:
+        self.next_eval = state["next_eval"]
+        self.bc_done = state["bc_done"]
 
-    def save_policy(self) -> Path:
-        path = self.out_dir / "checkpoints" / f"step_{self.step}.msgpack"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(path, checkpoint_bytes(self.agent))
-        return path
+    def prepare(self) -> None:
+        if not self.bc_done:
+            config = self.config
+            self.algorithm.agent = bc_warmstart(self.agent, self.algorithm.offline, config.bc_warmstart_steps,
+                                                config.sac.batch_size, config.bc_lr, self.rng, self.log)
+            self.bc_done = True
 
-    def write_eval_csv(self) -> None:
-        path = self.out_dir / "eval.csv"
-        tmp = path.with_name(path.name + ".tmp")
-        with open(tmp, "w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=EVAL_COLUMNS, extrasaction="ignore")
-            writer.writeheader()
-            writer.writerows(self.eval_rows)
-        tmp.replace(path)
+    # -- evaluation: at episode boundaries, on the rise schedule ----------------------------
 
-    # -- the loop -----------------------------------------------------------
+    def evaluation_due(self, episode_over: bool) -> bool:
+        if not episode_over:
+            return False
+        last = self.rows[-1]["step"] if self.rows else None
+        finished = self.step >= self.config.total_steps
+        return self.step >= self._next_evaluation() or (finished and last != self.step)
 
-    def _evaluate_and_checkpoint(self, started: float) -> None:
+    def record_evaluation(self) -> None:
         result = evaluate(self.agent, self.env, self.config.eval_episodes, self.config.eval_seed)
         self.save_policy()
-        self.elapsed += time.perf_counter() - started
-        row = {"step": self.step, **result, "wall_s": round(self.elapsed, 2)}
-        self.eval_rows.append(row)
+        row = {"step": self.step, **result, "wall_s": round(self.timer.elapsed, 2)}
+        self.rows.append(row)
         self.write_eval_csv()
         # the next multiple of the spacing, so that curves of different runs share their x values
         spacing = self._eval_spacing()
         self.next_eval = (self.step // spacing + 1) * spacing
-        self.save_state()
         self.log(
             f"[eval] step {self.step}: success {result['success_rate']:.1%} over {self.config.eval_episodes} "
             f"episodes, Q(s0, pi(s0)) {result['q_mean']:.3f}, Q bias {result['q_bias']:+.3f} "
@@ -267,10 +305,10 @@ class ExpertTrainer:
 
     def _next_evaluation(self) -> int:
         """The step of the next evaluation: the scheduled one, or sooner if a rise has begun since."""
-        if not self.eval_rows:
+        if not self.rows:
             return self.next_eval
         spacing = self._eval_spacing()
-        return min(self.next_eval, (self.eval_rows[-1]["step"] // spacing + 1) * spacing)
+        return min(self.next_eval, (self.rows[-1]["step"] // spacing + 1) * spacing)
 
     def _eval_spacing(self) -> int:
         """``rise_eval_every`` while the curve rises, else ``eval_every``.
@@ -280,74 +318,50 @@ class ExpertTrainer:
         with a BC term a curve can go from 0 to 100 % between two evaluations
         ``eval_every`` apart.  It ends when an evaluation passes 70 %.
         """
-        rates = [row["success_rate"] for row in self.eval_rows]
-        training = float(np.mean(self.recent)) if len(self.recent) == self.recent.maxlen else 0.0
+        rates = [row["success_rate"] for row in self.rows]
+        recent = self.recent_success
+        training = float(np.mean(recent)) if len(recent) == recent.maxlen else 0.0
         started = training >= self.config.rise_from or any(rate >= self.config.rise_from for rate in rates)
         rising = started and not any(rate > 0.7 for rate in rates)
         if rising and self.config.rise_eval_every is not None:
             return self.config.rise_eval_every
         return self.config.eval_every
 
-    def run(self) -> list[dict]:
-        config, sac = self.config, self.config.sac
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        if self.load_state():
-            self.log(f"[resume] from {self.state_path}: step {self.step}, {len(self.eval_rows)} evaluations done")
-        started = time.perf_counter()
-        if not self.bc_done:
-            self.agent = bc_warmstart(
-                self.agent, self.demos, config.bc_warmstart_steps, sac.batch_size, config.bc_lr, self.rng, self.log
-            )
-            self.bc_done = True
-        recent = self.recent
-        window_start, window_steps, window_updates = time.perf_counter(), 0, 0
-        episode_over = True  # the state on disk is always at an episode boundary
-        while True:
-            if episode_over:
-                finished = self.step >= config.total_steps
-                last_evaluated = self.eval_rows[-1]["step"] if self.eval_rows else None
-                if self.step >= self._next_evaluation() or (finished and last_evaluated != self.step):
-                    self._evaluate_and_checkpoint(started)
-                    started = time.perf_counter()
-                if finished:
-                    break
-                obs, _ = self.env.reset(seed=TRAIN_SEED_BASE + config.seed * 1_000_003 + self.episode)
-                episode_over = False
-            if self.step < config.random_steps:
-                action = self.rng.uniform(-1, 1, size=self.env.action_space.shape).astype(np.float32)
-            else:
-                actions, self.agent = self.agent.sample_actions(obs[None])
-                action = np.asarray(actions)[0]
-            next_obs, reward, terminated, truncated, info = self.env.step(action)
-            self.online.insert(obs, action, reward, terminated, next_obs)
-            obs = next_obs
-            self.step += 1
-            window_steps += 1
-            if self.step >= config.start_training:
-                batch = sample_symmetric(self.online, self.demos, self.rng, sac.batch_size, sac.utd_ratio)
-                update_actor = self.step >= config.start_training + config.critic_warmup_steps
-                self.agent, update_info = self.agent.update(batch, update_actor=update_actor)
-                window_updates += sac.utd_ratio
-            if terminated or truncated:
-                recent.append(bool(info["success"]))
-                self.episode += 1
-                episode_over = True
-            if self.step % config.log_every == 0:
-                seconds = time.perf_counter() - window_start
-                q = (
-                    f", Q mean {float(update_info['q_mean']):.3f} max {float(update_info['q_max']):.3f}, "
-                    f"temperature {float(update_info['temperature']):.4f}"
-                    if window_updates
-                    else ""
-                )
-                self.log(
-                    f"[train] step {self.step}/{config.total_steps}: recent success "
-                    f"{np.mean(recent) if recent else 0:.0%} ({len(recent)} episodes), "
-                    f"{window_steps / seconds:.1f} env steps/s, {window_updates / seconds:.1f} critic updates/s{q}"
-                )
-                window_start, window_steps, window_updates = time.perf_counter(), 0, 0
+    # -- records ----------------------------------------------------------------------
+
+    def save_policy(self) -> Path:
+        path = self.out_dir / "checkpoints" / f"step_{self.step}.msgpack"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(path, checkpoint_bytes(self.agent))
+        return path
+
+    def write_eval_csv(self) -> None:
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=EVAL_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(self.rows)
+        atomic_write_text(self.out_dir / "eval.csv", buffer.getvalue())
+
+    def progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
+        seconds = max(time.perf_counter() - window_start, 1e-9)
+        updating = max(0, min(window_steps, self.step - self.config.start_training + 1))
+        recent = self.recent_success
+        q = (
+            f", Q mean {float(info['q_mean']):.3f} max {float(info['q_max']):.3f}, "
+            f"temperature {float(info['temperature']):.4f}"
+            if info else ""
+        )
+        self.log(
+            f"[train] step {self.step}/{self.config.total_steps}: recent success "
+            f"{np.mean(recent) if recent else 0:.0%} ({len(recent)} episodes), "
+            f"{window_steps / seconds:.1f} env steps/s, "
+            f"{updating * self.config.sac.utd_ratio / seconds:.1f} critic updates/s{q}"
+        )
+
+    def finish(self) -> list[dict]:
+        self.save_state()
         jax.block_until_ready(self.agent.actor.params)
-        return self.eval_rows
+        return self.rows
 
 
 # -- selection ----------------------------------------------------------------------------

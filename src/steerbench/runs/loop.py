@@ -119,9 +119,19 @@ class StepTimer:
 
 
 class InteractiveLoop:
-    """One run of ``algorithm`` with ``supervisor`` in ``env``, writing into ``out_dir``; ``run()`` resumes."""
+    """One run of ``algorithm`` with ``supervisor`` in ``env``, writing into ``out_dir``; ``run()`` resumes.
 
-    def __init__(self, env, eval_env, algorithm: Learner, supervisor: Supervisor | None, config: RunConfig,
+    ``config`` is a :class:`RunConfig` or any settings with its schedule fields
+    (``total_steps``, ``eval_every``, ``eval_episodes``, ``eval_seed``,
+    ``log_every``).  A subclass changes the schedule and the records through
+    the hooks below (the expert trainer, ``experts/train.py``, is one).
+    """
+
+    SEED_BASE = RUN_SEED_BASE  # training episode i of seed s resets with SEED_BASE + s * 1_000_003 + i
+    ends_mid_episode = True  # the budget ends at exactly total_steps (else at the next episode boundary)
+    log_steps = True  # keep every step for the takeover log
+
+    def __init__(self, env, eval_env, algorithm: Learner, supervisor: Supervisor | None, config,
                  out_dir: str | Path, seed: int = 0, record: dict | None = None, source: str = "simulated human: unnamed",
                  log: Callable = print):
         self.env, self.eval_env = env, eval_env
@@ -137,7 +147,7 @@ class InteractiveLoop:
         self.episode = 0
         self.takeovers = 0
         self.intervention_steps = 0
-        self.recent_flags: deque = deque(maxlen=config.rate_window)
+        self.recent_flags: deque = deque(maxlen=getattr(config, "rate_window", 1_000))
         self.recent_success: deque = deque(maxlen=RECENT_EPISODES)
         self.rows: list[dict] = []
         self.log_columns: dict[str, list] = {name: [] for name in
@@ -158,7 +168,8 @@ class InteractiveLoop:
     def save_state(self) -> None:
         state = {**self._counters(), "recent_flags": list(self.recent_flags),
                  "recent_success": list(self.recent_success), "timing": self.timer.totals,
-                 "algorithm": self.algorithm.state(), "settings": self.record.get("settings")}
+                 "algorithm": self.algorithm.state(), "settings": self.record.get("settings"),
+                 "extra": self.extra_state()}
         atomic_write_bytes(self.state_path, pickle.dumps(state))
 
     def load_state(self) -> bool:
@@ -168,9 +179,9 @@ class InteractiveLoop:
             state = pickle.loads(self.state_path.read_bytes())
         except (pickle.UnpicklingError, EOFError) as error:
             raise InputError(f"{self.state_path}: unreadable resume state ({error}); delete it to start afresh") from None
-        if state.get("settings") != self.record.get("settings"):
-            raise InputError(f"{self.state_path}: holds a run with other settings than these; move the folder "
-                             f"away (or delete state.pkl) to start afresh")
+        if not isinstance(state, dict) or "algorithm" not in state:
+            raise InputError(f"{self.state_path}: saved by an older version of this loop; delete it to start afresh")
+        self.check_settings(state.get("settings"))
         for name, value in state.items():
             if name in self._counters():
                 setattr(self, name, value)
@@ -178,7 +189,33 @@ class InteractiveLoop:
         self.recent_success.extend(state["recent_success"])
         self.timer = StepTimer(state["timing"])
         self.algorithm.load_state(state["algorithm"])
+        self.load_extra_state(state.get("extra") or {})
         return True
+
+    # -- hooks for subclasses -----------------------------------------------------------------
+
+    def check_settings(self, saved) -> None:
+        """Refuse a saved state made under other settings (here: any difference)."""
+        if saved != self.record.get("settings"):
+            raise InputError(f"{self.state_path}: holds a run with other settings than these; move the folder "
+                             f"away (or delete state.pkl) to start afresh")
+
+    def extra_state(self) -> dict:
+        return {}
+
+    def load_extra_state(self, state: dict) -> None:
+        pass
+
+    def prepare(self) -> None:
+        """Once before the first step (after a resume too): e.g. a warm start that the state records."""
+
+    def evaluation_due(self, episode_over: bool) -> bool:
+        """At step 0 and at every multiple of ``eval_every`` (mid-episode: evaluation has its own env)."""
+        return not self.rows or (self.step % self.config.eval_every == 0 and self.rows[-1]["env_step"] != self.step)
+
+    def record_evaluation(self) -> None:
+        """Evaluate the policy alone and append a metrics row (written to progress.csv)."""
+        self._evaluate()
 
     def _write_progress(self) -> None:
         buffer = io.StringIO()
@@ -192,7 +229,6 @@ class InteractiveLoop:
 
     def _evaluate(self) -> None:
         result = evaluate(self.algorithm.policy, self.eval_env, self.config.eval_episodes, self.config.eval_seed)
-        self.timer.mark("evaluation")
         row = {
             "env_step": self.step,
             "success_rate": result["success_rate"],
@@ -220,7 +256,7 @@ class InteractiveLoop:
         columns["intervening"].append(routed.intervening)
         columns["learner_step"].append(self.step - t)  # the schema's learner step: the episode's first env step
 
-    def _progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
+    def progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
         seconds = max(time.perf_counter() - window_start, 1e-9)
         success = np.mean(self.recent_success) if self.recent_success else 0.0
         sizes = ", ".join(f"{name} {size}" for name, size in self.algorithm.data_sizes().items())
@@ -239,14 +275,16 @@ class InteractiveLoop:
         if self.load_state():
             self.log(f"[resume] from {self.state_path}: step {self.step}, {len(self.rows)} evaluations done")
             timer = self.timer
+        self.prepare()
         timer.restart()
         window_start, window_steps, info = time.perf_counter(), 0, {}
         checkpoint_due = False
         episode_over, t = True, 0
         while True:
-            if not self.rows or (self.step % config.eval_every == 0 and self.rows[-1]["env_step"] != self.step):
+            if self.evaluation_due(episode_over):
                 timer.mark("bookkeeping")
-                self._evaluate()
+                self.record_evaluation()
+                timer.mark("evaluation")
                 checkpoint_due = True
             if episode_over:
                 if checkpoint_due:
@@ -255,14 +293,14 @@ class InteractiveLoop:
                     checkpoint_due = False
                 if self.step >= config.total_steps:
                     break
-                seed = RUN_SEED_BASE + self.seed * 1_000_003 + self.episode
+                seed = self.SEED_BASE + self.seed * 1_000_003 + self.episode
                 timer.mark("bookkeeping")
                 observation, _ = self.env.reset(seed=seed)
                 timer.mark("env")
                 self.mixture.reset(seed)
                 timer.mark("human")
                 episode_over, t = False, 0
-            if self.step >= config.total_steps:  # the budget ended mid-episode, after its last evaluation
+            if self.ends_mid_episode and self.step >= config.total_steps:  # after its last evaluation
                 break
             observation = np.asarray(observation, np.float32)
             timer.mark("bookkeeping")
@@ -278,7 +316,8 @@ class InteractiveLoop:
                 reward=float(reward), terminated=bool(terminated), next_observation=next_observation,
                 intervening=routed.intervening, onset=routed.onset, env_step=self.step,
             ))
-            self._log_step(t, observation, routed)
+            if self.log_steps:
+                self._log_step(t, observation, routed)
             self.step += 1
             t += 1
             window_steps += 1
@@ -292,11 +331,12 @@ class InteractiveLoop:
             if terminated or truncated:
                 success = bool(env_info.get("success", terminated))
                 self.recent_success.append(success)
-                self.log_columns["episode_success"].extend([success] * t)
+                if self.log_steps:
+                    self.log_columns["episode_success"].extend([success] * t)
                 self.episode += 1
                 episode_over = True
             if self.step % config.log_every == 0:
-                self._progress_line(window_start, window_steps, info)
+                self.progress_line(window_start, window_steps, info)
                 window_start, window_steps = time.perf_counter(), 0
         timer.mark("bookkeeping")
         return self.finish()
