@@ -96,3 +96,17 @@ def test_a_metrics_file_outside_the_run_layout_is_refused(tmp_path):
     pd.DataFrame({"env_step": [0], "success_rate": [0.0]}).to_csv(tmp_path / "metrics.csv", index=False)
     with pytest.raises(ValueError, match="not a run's metrics.csv"):
         read_run_metrics([tmp_path / "metrics.csv"])
+
+
+def test_the_comparison_gives_success_at_the_midpoint_and_end_with_the_spread(tmp_path):
+    from steerbench.analysis.runs import comparison, comparison_markdown
+    from steerbench.plots.run_curves import read_run_metrics
+
+    metrics = read_run_metrics(made_up_runs(tmp_path))
+    table = comparison(metrics)
+    steer = table[(table["task"] == "lift") & (table["algorithm"] == "steer")].iloc[0]
+    assert (steer["mid_step"], steer["end_step"], steer["seeds"]) == (1000, 2000, 2)
+    assert steer["mid_success"] == pytest.approx(0.4) and steer["end_success"] == pytest.approx(0.85)
+    assert steer["end_success_sd"] == pytest.approx(0.05) and steer["intervention_steps"] == 80
+    markdown = comparison_markdown(table, {"steer": "STEER"}, "caption")
+    assert "| lift | STEER | 2 | 40% ± 0% (1000) | 85% ± 5% (2000) | 80 ± 0 |" in markdown

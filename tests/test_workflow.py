@@ -148,12 +148,22 @@ def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
 
 
 def test_the_reproduction_renders_from_the_shipped_tables(workdir):
-    targets = ["figures/table1.csv", "figures/table1.md", "figures/fig2.pdf", "figures/fig4.pdf"]
+    targets = ["figures/table1.csv", "figures/table1.md", "figures/fig2.pdf", "figures/fig4.pdf", "figures/fig5.pdf"]
     result = snakemake(workdir, "--cores", "1", *targets)
     assert result.returncode == 0, result.stdout + result.stderr
     assert not (workdir / "results/lite/experts").exists()  # nothing was recomputed
+    assert not (workdir / "results/lite/runs").exists()
     markdown = (workdir / "figures/table1.md").read_text()
     assert "scale: lite" in markdown and "synthetic panel" in markdown
+    assert (workdir / "figures/fig5.png").stat().st_size > 10_000
+
+
+def test_a_missing_shipped_run_says_how_to_recompute_it(workdir):
+    shutil.rmtree(workdir / "shipped/lite/runs/lift/steer")
+    result = snakemake(workdir, "-n", "figures/fig5.pdf")
+    assert result.returncode != 0
+    assert "shipped/lite/runs/lift/steer/stagnation/seed0/metrics.csv is missing" in result.stdout + result.stderr
+    assert "--config scale=lite" in result.stdout + result.stderr
 
 
 def test_smoke_runs_every_fig5_algorithm_and_draws_fig5(workdir):

@@ -422,9 +422,37 @@ def cmd_plot_runs(args: argparse.Namespace) -> int:
     spec = RUN_FIGURES[args.name]
     metrics = read_run_metrics(args.runs)
     metrics = metrics[metrics["human"] == spec["human"]]
-    written = plot_run_curves(metrics, Path(args.out).with_suffix(""), spec["algorithms"], spec["title"],
-                              runs_caption(metrics, args.scale))
-    print("wrote " + " and ".join(str(p) for p in written), flush=True)
+    from .analysis.runs import comparison, comparison_markdown
+    from .fileio import atomic_write_text
+    from .plots.run_curves import ALGORITHM_STYLE
+
+    caption = runs_caption(metrics, args.scale)
+    written = plot_run_curves(metrics, Path(args.out).with_suffix(""), spec["algorithms"], spec["title"], caption)
+    shown = metrics[metrics["algorithm"].isin(spec["algorithms"])]
+    order = {name: i for i, name in enumerate(spec["algorithms"])}
+    table = comparison(shown.sort_values("algorithm", key=lambda names: names.map(order), kind="stable"))
+    labels = {name: label for name, (label, _) in ALGORITHM_STYLE.items()}
+    markdown = Path(args.out).with_suffix(".md")
+    atomic_write_text(markdown, comparison_markdown(table, labels, f"Mean ± sd over seeds; step in brackets. {caption}"))
+    print("wrote " + " and ".join(str(p) for p in [*written, markdown]), flush=True)
+    return 0
+
+
+def cmd_ship_runs(args: argparse.Namespace) -> int:
+    """Copy the runs' small tables (metrics.csv, run.json) into a folder for the repository."""
+    import shutil
+
+    source, target = Path(args.runs), Path(args.to)
+    copied = 0
+    for metrics in sorted(source.glob("*/*/*/seed*/metrics.csv")):
+        folder = target / metrics.parent.relative_to(source)
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in ("metrics.csv", "run.json"):
+            shutil.copyfile(metrics.parent / name, folder / name)
+        copied += 1
+    if copied == 0:
+        raise SteerbenchError(f"{source}: no complete runs (<task>/<algorithm>/<human>/seed<n>/metrics.csv) to ship")
+    print(f"shipped {copied} runs' metrics.csv and run.json: {source} -> {target}", flush=True)
     return 0
 
 
@@ -615,6 +643,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scale-label", default="", help="the scale, recorded in run.json")
     run.add_argument("--threads", type=int, help="pin to this many cores")
     run.set_defaults(func=cmd_run)
+
+    ship_runs = commands.add_parser("ship-runs", help="copy complete runs' metrics.csv and run.json for the repository")
+    ship_runs.add_argument("runs", help="a runs folder, e.g. results/lite/runs")
+    ship_runs.add_argument("--to", required=True, help="e.g. shipped/lite/runs")
+    ship_runs.set_defaults(func=cmd_ship_runs)
 
     from .plots.specs import RUN_FIGURES
 

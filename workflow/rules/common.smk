@@ -205,7 +205,7 @@ def reproduction_runs_metrics(wildcards):
     runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
     paths = []
     for run in runs:
-        shipped = "shipped/" + run_dir(REPRO, run).removeprefix("results/") + "/metrics.csv"
+        shipped = f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/metrics.csv"
         if os.path.isfile(shipped):
             paths.append(shipped)
         elif REPRO == SCALE:

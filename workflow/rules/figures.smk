@@ -69,6 +69,7 @@ rule runs_figure:
     output:
         pdf=f"{RESULTS}/figures/{{name}}.pdf",
         png=f"{RESULTS}/figures/{{name}}.png",
+        table=f"{RESULTS}/figures/{{name}}.md",
     wildcard_constraints:
         name="|".join(RUN_FIGURES),
     params:
@@ -87,6 +88,7 @@ rule runs_figure_reproduction:
     output:
         pdf="figures/{name}.pdf",
         png="figures/{name}.png",
+        table="figures/{name}.md",
     wildcard_constraints:
         name="|".join(RUN_FIGURES),
     params:

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import jax
 import numpy as np
 import pandas as pd
 
@@ -326,6 +327,9 @@ class InteractiveLoop:
             self.recent_flags.append(routed.intervening)
             timer.mark("bookkeeping")
             info = self.algorithm.update(self.step) or info
+            # JAX returns before the computation ends; wait here, so its time is the update's and not
+            # the next action's (the next action would wait for it anyway).
+            jax.block_until_ready(info)
             timer.mark("update")
             observation = next_observation
             if terminated or truncated:
