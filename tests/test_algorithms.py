@@ -62,7 +62,7 @@ def test_registry_has_every_algorithm_of_the_issue():
 def test_bad_algorithm_settings_name_the_path():
     with pytest.raises(ConfigError, match=r"algorithms\.steer\.decay: expected a number"):
         algorithm_config("steer", {"decay": "fast"})
-    with pytest.raises(ConfigError, match=r"algorithms\.steer: steer\.decay: expected epsilon in \[0, 1\)|steer\.decay"):
+    with pytest.raises(ConfigError, match=r"^algorithms\.steer\.decay: expected epsilon in \[0, 1\), got 1\.5$"):
         algorithm_config("steer", {"decay": 1.5})
     with pytest.raises(ConfigError, match=r"algorithms\.hil: unknown key\(s\) \['decay'\]"):
         algorithm_config("hil", {"decay": 0.1})

@@ -81,3 +81,40 @@ def test_the_cli_reports_input_errors_and_lets_bugs_show_their_traceback(tmp_pat
     monkeypatch.setattr(cli, "build_parser", patched)
     with pytest.raises(ValueError, match="a bug, not bad input"):  # a bug: the traceback, not a message
         cli.main(["check-demos", "x.hdf5", "--task", "lift"])
+
+
+def run_arguments(tmp_path, **changes):
+    args = {"--task": "lift", "--algorithm": "steer", "--human": "stagnation", "--demos": str(tmp_path / "d.hdf5"),
+            "--expert-dir": str(tmp_path / "expert"), "--fitted": str(tmp_path / "fitted.json"),
+            "--out-dir": str(tmp_path / "run"), "--scale": "smoke"}
+    args.update(changes)
+    return ["run", *[item for pair in args.items() for item in pair]]
+
+
+def test_run_refuses_an_unknown_algorithm_by_name(capsys, tmp_path):
+    assert main(run_arguments(tmp_path, **{"--algorithm": "dagger"})) == 2
+    assert "algorithm 'dagger': expected one of" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+def test_run_refuses_a_bad_algorithm_setting_by_its_path(capsys, tmp_path):
+    from steerbench.config import load_config_file, resolve_scale, run_settings_for
+
+    settings = run_settings_for(resolve_scale(load_config_file("config.yaml"), "smoke"), "lift", "steer")
+    settings["algorithm"]["decay"] = -1
+    assert main(run_arguments(tmp_path, **{"--settings": json.dumps(settings)})) == 2
+    assert "algorithms.steer.decay: expected epsilon in [0, 1), got -1.0" in capsys.readouterr().err
+
+
+def test_ship_runs_copies_the_small_tables_of_complete_runs(capsys, tmp_path):
+    done = tmp_path / "runs/lift/steer/stagnation/seed0"
+    running = tmp_path / "runs/lift/hil/stagnation/seed0"
+    done.mkdir(parents=True), running.mkdir(parents=True)
+    for name in ("metrics.csv", "run.json", "takeovers.parquet"):
+        (done / name).write_text(name)
+    (running / "progress.csv").write_text("partial")
+    assert main(["ship-runs", str(tmp_path / "runs"), "--to", str(tmp_path / "shipped")]) == 0
+    shipped = tmp_path / "shipped/lift/steer/stagnation/seed0"
+    assert sorted(p.name for p in shipped.iterdir()) == ["metrics.csv", "run.json"]
+    assert not (tmp_path / "shipped/lift/hil").exists()
+    assert main(["ship-runs", str(tmp_path / "empty"), "--to", str(tmp_path / "x")]) == 2
