@@ -209,6 +209,20 @@ algorithms:              # each algorithm's own settings (src/steerbench/algorit
     task_reward: true    # the task reward plus the intervention penalty
     penalty: -1.0
     interventions_to_offline: true
+  pvp:                   # reward-free proxy values: Q(s, a_h) -> +1, Q(s, a_novice) -> -1, TD with reward 0
+    proxy_weight: 1.0    # beside the TD term (the original's balance)
+    demos_as_human: true # the demos join the human buffer (their +1 target only)
+  iwr:                   # behaviour cloning on all data, interventions re-weighted
+    intervention_share: 0.5  # the original: half the sampling mass
+    updates_per_step: 1
+    with_demos: true
+  sirius:                # weighted BC over demo / intervention / pre-intervention / robot samples
+    intervention_share: 0.5
+    pre_intervention_steps: 15   # learner steps before an onset relabelled pre-intervention (0.75 s at 20 Hz)
+    pre_intervention_weight: 0.0 # relative to a robot sample: not imitated
+    memory_size: null    # FIFO bound on the deployment samples; null: keep all
+    updates_per_step: 1
+    with_demos: true
 
 figures:
   scale: lite            # the reproduction under figures/: the scale whose results ship with the repository
@@ -238,6 +252,10 @@ scales:
         - tasks: [lift]
           algorithms: [steer]
           humans: [perfect_expert, q_value, action_diff, random, boltzmann, probit, panel]
+          seeds: [0]
+        - tasks: [lift]   # the other baselines against every human model (Fig. 10)
+          algorithms: [pvp, iwr, sirius]
+          humans: [stagnation, perfect_expert, q_value, action_diff, random, boltzmann, probit, panel]
           seeds: [0]
       total_steps: {lift: 120, can: 120, square: 120}
       start_training: 40
@@ -270,6 +288,10 @@ scales:
       grid:
         - tasks: [lift]
           algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif]
+          humans: [stagnation]
+          seeds: [0, 1, 2]
+        - tasks: [lift]   # Fig. 10's other baselines (STEER's runs are above)
+          algorithms: [pvp, iwr, sirius]
           humans: [stagnation]
           seeds: [0, 1, 2]
       total_steps: {lift: 10000, can: 30000, square: 30000}

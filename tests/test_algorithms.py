@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -29,7 +31,7 @@ def transition(step: int, intervening: bool = False, onset: bool = False, reward
         observation=np.array([step, 0.5], np.float32), policy_action=np.array([-0.3], np.float32),
         executed_action=np.array([0.9 if intervening else -0.3], np.float32), reward=reward,
         terminated=reward > 0, next_observation=np.array([step + 1, 0.5], np.float32),
-        intervening=intervening, onset=onset, env_step=step,
+        intervening=intervening, onset=onset, env_step=step, episode_step=step,
     )
 
 
@@ -52,7 +54,7 @@ def rows(buffer) -> np.ndarray:
 
 def test_registry_has_every_algorithm_of_the_issue():
     assert {"steer", "steer_no_decay", "hil", "hg_dagger", "hg_dagger_no_offline", "rlif",
-            "rlif_task_reward"} <= set(ALGORITHMS)
+            "rlif_task_reward", "pvp", "iwr", "sirius"} == set(ALGORITHMS)
     assert algorithm_config("steer_no_decay").decay == 0.0
     assert algorithm_config("steer").decay == 5e-4
     assert algorithm_config("rlif_task_reward").task_reward is True
@@ -114,6 +116,86 @@ def test_hg_dagger_learns_from_demos_and_human_labels_only():
     no_offline = routed("hg_dagger_no_offline")
     assert len(no_offline.data) == 3
     assert list(no_offline.data.observations[:3, 0]) == [2, 3, 4]
+
+
+def test_pvp_routes_takeovers_with_both_actions_to_the_human_buffer():
+    pvp = routed("pvp")
+    assert list(rows(pvp.replay)) == [0, 1, 5, 6]  # the novice buffer: the learner's own steps
+    human = slice(len(DEMOS), len(pvp.offline))
+    assert list(pvp.offline.data["observations"][human, 0]) == [2, 3, 4]
+    assert np.allclose(pvp.offline.data["actions"][human, 0], 0.9)  # a_h
+    assert np.allclose(pvp.novice_actions[human, 0], -0.3)  # a_novice, what the learner proposed
+    assert list(pvp.novice_known[: len(pvp.offline)]) == [0] * len(DEMOS) + [1, 1, 1]  # demos: no novice action
+    assert np.all(pvp.replay.data["rewards"][:4] == 0) and np.all(pvp.offline.data["rewards"][: len(pvp.offline)] == 0)
+    assert pvp.sac.target_clip == (-1.0, 1.0)
+
+
+def test_pvp_proxy_targets_land_on_the_right_actions():
+    pvp = routed("pvp", demos_as_human=False)
+    batch, extra = pvp.sample(minibatches=2)
+    human = extra["human_rows"] == 1
+    assert human.sum() == len(human) // 2  # half of every minibatch from each buffer
+    assert np.allclose(extra["human_actions"][human, 0], 0.9) and np.allclose(extra["novice_actions"][human, 0], -0.3)
+    assert np.all(extra["novice_mask"][human] == 1) and np.all(extra["novice_mask"][~human] == 0)
+    assert np.all(batch["rewards"] == 0)
+    # the loss: mean over human rows of (Q(s,a_h) - 1)^2 + (Q(s,a_n) + 1)^2
+    agent = pvp.agent
+    params = agent.critic.params
+    q = lambda actions: np.asarray(agent.critic.apply_fn({"params": params}, extra["observations"], actions))  # noqa: E731
+    expected = np.mean(((q(extra["human_actions"]) - 1) ** 2).mean(0)[human] + ((q(extra["novice_actions"]) + 1) ** 2).mean(0)[human])
+    assert np.isclose(float(agent.extra_critic_loss(params, extra)), expected, rtol=1e-5)
+    assert np.isfinite(float(pvp.update(1)["critic_loss"]))
+
+
+def test_iwr_gives_interventions_half_of_every_batch():
+    from steerbench.algorithms.base import DEMO, INTERVENTION, ROBOT
+
+    iwr = routed("iwr")
+    counts = iwr.data.counts()
+    assert counts == {DEMO: len(DEMOS), ROBOT: 4, INTERVENTION: 3}  # all data: demos, robot steps, corrections
+    sample = iwr.data.sample_by_class(np.random.default_rng(0), 20000, {INTERVENTION: 0.5, DEMO: 0.25, ROBOT: 0.25})
+    share = np.mean(sample["actions"][:, 0] == np.float32(0.9))
+    assert abs(share - 0.5) < 0.02
+    from steerbench.algorithms.iwr import class_masses
+
+    masses = class_masses(0.5, counts)
+    assert masses[INTERVENTION] == 0.5 and np.isclose(masses[DEMO] + masses[ROBOT], 0.5)
+    assert np.isclose(masses[DEMO] / masses[ROBOT], len(DEMOS) / 4)  # the rest by count
+
+
+def test_sirius_relabels_the_steps_before_a_takeover_and_never_imitates_them():
+    from steerbench.algorithms.base import DEMO, INTERVENTION, PRE_INTERVENTION, ROBOT
+
+    sirius = make_algorithm("sirius", spec(), {"pre_intervention_steps": 2})
+    stream = [transition(t) for t in range(5)] + [transition(5, True, True), transition(6, True),
+                                                    transition(7), transition(8, True, True)]
+    for step in stream:
+        sirius.route(step)
+    labels = sirius.data.labels[len(DEMOS): len(sirius.data)]
+    assert list(labels) == [ROBOT, ROBOT, ROBOT, PRE_INTERVENTION, PRE_INTERVENTION, INTERVENTION, INTERVENTION,
+                            PRE_INTERVENTION, INTERVENTION]  # the window stops at the previous takeover
+    batch = sirius.minibatch()
+    sampled = set(np.round(batch["observations"][:, 0]).astype(int))
+    assert not sampled & {3, 4, 7}  # weight 0: pre-intervention steps are never fitted
+    assert {5, 6, 8} & sampled
+    weighted = make_algorithm("sirius", spec(), {"pre_intervention_steps": 2, "pre_intervention_weight": 1.0})
+    for step in stream:
+        weighted.route(step)
+    many = np.concatenate([weighted.minibatch()["observations"][:, 0] for _ in range(200)])
+    robot, pre = np.isin(many, [0, 1, 2]).mean() / 3, np.isin(many, [3, 4, 7]).mean() / 3
+    assert abs(pre - robot) < 0.3 * robot  # weight 1: a pre-intervention step counts as a robot step
+    assert DEMO in weighted.data.counts()
+
+
+def test_sirius_forgets_the_oldest_deployment_samples_first():
+    sirius = make_algorithm("sirius", spec(), {"memory_size": 3})
+    for episode in range(3):
+        for t in range(2):
+            sirius.route(replace(transition(10 * episode + t), episode_step=t))
+    # checked at each episode start: the 3 newest of the 4 held when the last episode began, plus its 2
+    kept = sirius.data.observations[len(DEMOS): len(sirius.data), 0]
+    assert list(kept) == [1, 10, 11, 20, 21]
+    assert np.array_equal(sirius.data.observations[: len(DEMOS)], DEMOS.observations)  # demos are kept
 
 
 # -- losses ---------------------------------------------------------------------------------

@@ -140,7 +140,15 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         means, log_stds = self.actor.apply_fn({"params": self.actor.params}, next_observations)
         return sample_tanh_gaussian(key, means, log_stds)
 
-    def _critic_step(self, batch, next_actions, next_log_probs):
+    def extra_critic_loss(self, params, extra):
+        """A term an algorithm adds to the critic loss, on its own ``extra`` minibatch; none in SAC/RLPD.
+
+        The critic-side override point (PVP's proxy values, :mod:`steerbench.algorithms.pvp`);
+        ``extra`` arrives one minibatch at a time, like the TD batch.
+        """
+        return jnp.zeros(())
+
+    def _critic_step(self, batch, next_actions, next_log_probs, extra=None):
         """One critic step on ``batch`` given the sampled next actions (the actor is fixed meanwhile)."""
         config = self.config
         rng, subset_key = jax.random.split(self.rng)
@@ -159,7 +167,10 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
 
         def loss_fn(params):
             qs = self.critic.apply_fn({"params": params}, batch["observations"], batch["actions"])
-            return critic_loss(qs, targets), qs
+            loss = critic_loss(qs, targets)
+            if extra is not None:
+                loss = loss + self.extra_critic_loss(params, extra)
+            return loss, qs
 
         (loss, qs), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.critic.params)
         critic = self.critic.apply_gradients(grads=grads)
@@ -248,11 +259,12 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         return self.replace(actor=self.actor.replace(tx=tx, opt_state=tx.init(self.actor.params)))
 
     @partial(jax.jit, static_argnames="update_actor")
-    def update(self, batch, update_actor: bool = True, actor_extra=None):
+    def update(self, batch, update_actor: bool = True, actor_extra=None, critic_extra=None):
         """All ``utd_ratio`` critic steps, then one actor/temperature step, in one compiled call.
 
-        ``actor_extra`` is an algorithm's own batch for :meth:`extra_actor_loss`
-        (None: plain SAC; the call then compiles without it).
+        ``actor_extra`` is an algorithm's own batch for :meth:`extra_actor_loss`, and
+        ``critic_extra`` (``utd_ratio * batch_size`` rows, split like ``batch``) for
+        :meth:`extra_critic_loss` (None: plain SAC; the call then compiles without them).
 
         ``update_actor=False`` does the critic steps only (the critic warm-up
         after a behaviour-cloning start, so the actor does not follow an
@@ -269,7 +281,7 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         next_actions, next_log_probs = self.next_actions(actions_key, batch["next_observations"])
         minibatches = jax.tree_util.tree_map(
             lambda x: x.reshape(config.utd_ratio, config.batch_size, *x.shape[1:]),
-            (batch, next_actions, next_log_probs),
+            (batch, next_actions, next_log_probs, critic_extra),
         )
 
         # Carry only what the critic steps change; the actor and temperature

@@ -4,7 +4,7 @@ Importing this package registers them all; ``make_algorithm(name, spec,
 settings)`` builds one.  See :mod:`.base` for what an algorithm implements.
 """
 
-from . import hg_dagger, hil, rlif, steer  # noqa: F401  (registration)
+from . import hg_dagger, hil, iwr, pvp, rlif, sirius, steer  # noqa: F401  (registration)
 from ..runs.learner import Transition
 from .base import ALGORITHMS, Algorithm, LearnerSpec, algorithm_config, make_algorithm
 

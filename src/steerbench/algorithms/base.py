@@ -234,37 +234,78 @@ class SACLearner(Algorithm):
 
 
 class LabelledData:
-    """(state, action, weight) rows that behaviour cloning fits; grows as the loop runs."""
+    """(state, action, class label) rows that behaviour cloning fits; grows as the loop runs.
+
+    The label says where a row came from (``DEMO``, ``ROBOT``, ``INTERVENTION``,
+    ``PRE_INTERVENTION``), so that an algorithm can give each class its share
+    of every minibatch (:meth:`sample_by_class`) or relabel rows later.
+    """
 
     def __init__(self, obs_dim: int, action_dim: int):
         self.observations = np.zeros((1024, obs_dim), np.float32)
         self.actions = np.zeros((1024, action_dim), np.float32)
-        self.weights = np.zeros(1024, np.float32)
+        self.labels = np.zeros(1024, np.int8)
         self.size = 0
 
     def __len__(self) -> int:
         return self.size
 
-    def add(self, observation, action, weight: float = 1.0) -> None:
-        if self.size == len(self.weights):  # double the arrays: amortised O(1) appends
+    def add(self, observation, action, label: int = 0) -> int:
+        """Append one row; returns its index."""
+        if self.size == len(self.labels):  # double the arrays: amortised O(1) appends
             self.observations = np.concatenate([self.observations, np.zeros_like(self.observations)])
             self.actions = np.concatenate([self.actions, np.zeros_like(self.actions)])
-            self.weights = np.concatenate([self.weights, np.zeros_like(self.weights)])
-        self.observations[self.size], self.actions[self.size], self.weights[self.size] = observation, action, weight
+            self.labels = np.concatenate([self.labels, np.zeros_like(self.labels)])
+        self.observations[self.size], self.actions[self.size], self.labels[self.size] = observation, action, label
         self.size += 1
+        return self.size - 1
+
+    def counts(self) -> dict[int, int]:
+        values, counts = np.unique(self.labels[: self.size], return_counts=True)
+        return {int(v): int(c) for v, c in zip(values, counts)}
 
     def sample(self, rng: np.random.Generator, batch_size: int) -> dict[str, np.ndarray]:
-        rows = rng.integers(0, self.size, size=batch_size)
-        return {"observations": self.observations[rows], "actions": self.actions[rows], "weights": self.weights[rows]}
+        """Uniformly over all rows."""
+        return self._rows(rng.integers(0, self.size, size=batch_size))
+
+    def sample_by_class(self, rng: np.random.Generator, batch_size: int, masses: dict[int, float]) -> dict:
+        """Each row drawn with probability masses[label] / (count of its label), i.e. class c gets
+        ``masses[c]`` of the batch in expectation (masses over the present classes, renormalised)."""
+        counts = self.counts()
+        present = {label: mass for label, mass in masses.items() if counts.get(label) and mass > 0}
+        total = sum(present.values())
+        if total == 0:
+            raise ValueError("sample_by_class: no row of a class with positive mass")
+        per_row = np.zeros(max(counts) + 1 if counts else 1)
+        for label, mass in present.items():
+            per_row[label] = mass / total / counts[label]
+        probabilities = per_row[self.labels[: self.size]]
+        return self._rows(rng.choice(self.size, size=batch_size, p=probabilities / probabilities.sum()))
+
+    def _rows(self, rows: np.ndarray) -> dict[str, np.ndarray]:
+        return {"observations": self.observations[rows], "actions": self.actions[rows],
+                "weights": np.ones(len(rows), np.float32)}
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Drop the rows where ``mask`` is false (the others keep their order)."""
+        kept = np.flatnonzero(mask[: self.size])
+        n = len(kept)
+        self.observations[:n], self.actions[:n], self.labels[:n] = (
+            self.observations[kept], self.actions[kept], self.labels[kept])
+        self.size = n
 
     def state(self) -> dict:
         n = self.size
-        return {"observations": self.observations[:n], "actions": self.actions[:n], "weights": self.weights[:n]}
+        return {"observations": self.observations[:n], "actions": self.actions[:n], "labels": self.labels[:n]}
 
     def load_state(self, state: dict) -> None:
         self.size = 0
-        for obs, action, weight in zip(state["observations"], state["actions"], state["weights"]):
-            self.add(obs, action, weight)
+        for obs, action, label in zip(state["observations"], state["actions"], state["labels"]):
+            self.add(obs, action, int(label))
+
+
+# Where a labelled row came from.
+DEMO, ROBOT, INTERVENTION, PRE_INTERVENTION = 0, 1, 2, 3
 
 
 class BCLearner(Algorithm):
@@ -295,8 +336,12 @@ class BCLearner(Algorithm):
             return {}
         info = {}
         for _ in range(self.updates_per_step):
-            self.agent, info = self.agent.update(self.data.sample(self.rng, self.spec.bc.batch_size))
+            self.agent, info = self.agent.update(self.minibatch())
         return info
+
+    def minibatch(self) -> dict[str, np.ndarray]:
+        """The rows one update fits: uniform over the data (subclasses weight the classes)."""
+        return self.data.sample(self.rng, self.spec.bc.batch_size)
 
     def data_sizes(self) -> dict[str, int]:
         return {"labelled": len(self.data)}

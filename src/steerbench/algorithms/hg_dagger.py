@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .base import BCLearner, LearnerSpec, Transition, register
+from .base import DEMO, INTERVENTION, BCLearner, LearnerSpec, Transition, register
 
 
 @dataclass(frozen=True)
@@ -37,8 +37,8 @@ class HGDagger(BCLearner):
         self.updates_per_step = config.updates_per_step
         if config.with_demos:
             for observation, action in zip(spec.demos.observations, spec.demos.actions):
-                self.data.add(observation, action)
+                self.data.add(observation, action, DEMO)
 
     def route(self, transition: Transition) -> None:
         if transition.intervening:
-            self.data.add(transition.observation, transition.executed_action)
+            self.data.add(transition.observation, transition.executed_action, INTERVENTION)

@@ -9,4 +9,9 @@ RUN_FIGURES = {
         "human": "stagnation",
         "title": "Success rate against environment steps, simulated humans (Fig. 5)",
     },
+    "fig10": {
+        "algorithms": ("steer", "pvp", "sirius", "iwr"),
+        "human": "stagnation",
+        "title": "STEER beside PVP, SIRIUS and IWR, simulated humans (Fig. 10)",
+    },
 }

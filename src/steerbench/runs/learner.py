@@ -25,6 +25,7 @@ class Transition:
     intervening: bool
     onset: bool  # the first step of a takeover
     env_step: int  # env steps taken before this one
+    episode_step: int = 0  # this step's index within its episode (0: the episode's first step)
 
 
 class Learner(Protocol):

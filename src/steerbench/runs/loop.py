@@ -315,7 +315,7 @@ class InteractiveLoop:
             self.algorithm.route(Transition(
                 observation=observation, policy_action=routed.policy_action, executed_action=routed.executed_action,
                 reward=float(reward), terminated=bool(terminated), next_observation=next_observation,
-                intervening=routed.intervening, onset=routed.onset, env_step=self.step,
+                intervening=routed.intervening, onset=routed.onset, env_step=self.step, episode_step=t,
             ))
             if self.log_steps:
                 self._log_step(t, observation, routed)
