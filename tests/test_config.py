@@ -145,6 +145,8 @@ def test_the_smoke_grid_runs_every_algorithm_and_every_human_model(config):
     runs = run_grid(resolve_scale(config, "smoke"))
     assert {r["algorithm"] for r in runs} == set(ALGORITHMS)
     assert {r["human"] for r in runs} == set(HUMAN_MODELS)
+    for algorithm in ("pvp", "iwr", "sirius"):  # the other baselines meet every human model
+        assert {r["human"] for r in runs if r["algorithm"] == algorithm} == set(HUMAN_MODELS)
     assert len(runs) == len({tuple(r.values()) for r in runs})  # no run twice
 
 
@@ -152,7 +154,7 @@ def test_the_lite_grid_is_the_main_comparison_on_lift_with_three_seeds(config):
     from steerbench.config import run_grid
 
     runs = run_grid(resolve_scale(config, "lite"))
-    assert {r["algorithm"] for r in runs} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif"}
+    assert {r["algorithm"] for r in runs} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif", "pvp", "iwr", "sirius"}
     assert {(r["task"], r["human"]) for r in runs} == {("lift", "stagnation")}
     assert sorted({r["seed"] for r in runs}) == [0, 1, 2]
 

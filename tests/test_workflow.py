@@ -148,7 +148,8 @@ def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
 
 
 def test_the_reproduction_renders_from_the_shipped_tables(workdir):
-    targets = ["figures/table1.csv", "figures/table1.md", "figures/fig2.pdf", "figures/fig4.pdf", "figures/fig5.pdf"]
+    targets = ["figures/table1.csv", "figures/table1.md", "figures/fig2.pdf", "figures/fig4.pdf", "figures/fig5.pdf",
+               "figures/fig10.pdf"]
     result = snakemake(workdir, "--cores", "1", *targets)
     assert result.returncode == 0, result.stdout + result.stderr
     assert not (workdir / "results/lite/experts").exists()  # nothing was recomputed
@@ -156,6 +157,8 @@ def test_the_reproduction_renders_from_the_shipped_tables(workdir):
     markdown = (workdir / "figures/table1.md").read_text()
     assert "scale: lite" in markdown and "synthetic panel" in markdown
     assert (workdir / "figures/fig5.png").stat().st_size > 10_000
+    fig10 = (workdir / "figures/fig10.md").read_text()
+    assert all(name in fig10 for name in ("STEER", "PVP", "SIRIUS", "IWR")) and "HIL" not in fig10
 
 
 def test_a_missing_shipped_run_says_how_to_recompute_it(workdir):
