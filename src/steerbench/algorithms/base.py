@@ -316,13 +316,16 @@ class BCLearner(Algorithm):
     (``route``) and with which weight.
     """
 
-    updates_per_step: int = 1
-
     def __init__(self, spec: LearnerSpec, config):
+        """``config`` has ``with_demos`` (the demos start the data) and ``updates_per_step``."""
         super().__init__(spec, config)
         self.agent = BCAgent.create(spec.seed, spec.obs_dim, spec.action_dim, spec.bc)
         self.data = LabelledData(spec.obs_dim, spec.action_dim)
         self.rng = np.random.default_rng([spec.seed, 7])
+        self.updates_per_step = config.updates_per_step
+        if config.with_demos:
+            for observation, action in zip(spec.demos.observations, spec.demos.actions):
+                self.data.add(observation, action, DEMO)
 
     @property
     def policy(self) -> BCAgent:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .base import DEMO, INTERVENTION, BCLearner, LearnerSpec, Transition, register
+from .base import INTERVENTION, BCLearner, Transition, register
 
 
 @dataclass(frozen=True)
@@ -31,13 +31,6 @@ class HGDaggerConfig:
 @register("hg_dagger_no_offline", with_demos=False)
 class HGDagger(BCLearner):
     Config = HGDaggerConfig
-
-    def __init__(self, spec: LearnerSpec, config: HGDaggerConfig):
-        super().__init__(spec, config)
-        self.updates_per_step = config.updates_per_step
-        if config.with_demos:
-            for observation, action in zip(spec.demos.observations, spec.demos.actions):
-                self.data.add(observation, action, DEMO)
 
     def route(self, transition: Transition) -> None:
         if transition.intervening:

@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..runs.learner import Transition
-from .base import DEMO, INTERVENTION, ROBOT, BCLearner, LearnerSpec, register
+from .base import DEMO, INTERVENTION, ROBOT, BCLearner, register
 
 
 @dataclass(frozen=True)
@@ -44,13 +44,6 @@ def class_masses(intervention_share: float, counts: dict[int, int], others=(DEMO
 @register("iwr")
 class IWR(BCLearner):
     Config = IWRConfig
-
-    def __init__(self, spec: LearnerSpec, config: IWRConfig):
-        super().__init__(spec, config)
-        self.updates_per_step = config.updates_per_step
-        if config.with_demos:
-            for observation, action in zip(spec.demos.observations, spec.demos.actions):
-                self.data.add(observation, action, DEMO)
 
     def route(self, transition: Transition) -> None:
         label = INTERVENTION if transition.intervening else ROBOT

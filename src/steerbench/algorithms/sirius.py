@@ -60,10 +60,6 @@ class Sirius(BCLearner):
 
     def __init__(self, spec: LearnerSpec, config: SiriusConfig):
         super().__init__(spec, config)
-        self.updates_per_step = config.updates_per_step
-        if config.with_demos:
-            for observation, action in zip(spec.demos.observations, spec.demos.actions):
-                self.data.add(observation, action, DEMO)
         self.episode_robot_rows: list[int] = []  # this episode's robot rows, in order (for the relabelling)
 
     def route(self, transition: Transition) -> None:
