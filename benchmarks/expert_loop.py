@@ -37,7 +37,8 @@ def time_loop(task: str, steps: int, warmup: int, scale: str) -> dict:
     from steerbench.data.replay import ReplayBuffer, sample_symmetric
     from steerbench.data.scripted_demos import demo_job_from_settings, make_demo_file
     from steerbench.envs.tasks import ManipulationEnv, obs_key_dims
-    from steerbench.experts.train import buffer_from_transitions, expert_job_from_settings
+    from steerbench.algorithms.base import replay_from
+    from steerbench.experts.train import expert_job_from_settings
 
     resolved = resolve_scale(load_config_file("config.yaml"), scale)
     env_block = env_block_for_task(resolved, task)
@@ -48,7 +49,7 @@ def time_loop(task: str, steps: int, warmup: int, scale: str) -> dict:
         make_demo_file(demo_job_from_settings({"env": env_block, "demos": demo_block}), path, log=lambda *_: None)
         env = ManipulationEnv(job.env)
         obs_dim, action_dim = env.observation_space.shape[0], env.action_space.shape[0]
-        demos = buffer_from_transitions(load_demos(path, obs_dims=obs_key_dims(task), action_dim=action_dim))
+        demos = replay_from(load_demos(path, obs_dims=obs_key_dims(task), action_dim=action_dim), 0)
     online = ReplayBuffer(obs_dim, action_dim, 100_000)
     sac = job.experts.sac
     agent = SACAgent.create(0, obs_dim, action_dim, sac)

@@ -6,6 +6,8 @@ flushed to disk, then renamed over the target, which POSIX makes atomic.
 
 from __future__ import annotations
 
+import csv
+import io
 import os
 from pathlib import Path
 from typing import Callable
@@ -28,3 +30,12 @@ def atomic_write_with(path: str | Path, write: Callable[[Path], object]) -> None
     with open(tmp, "rb+") as handle:
         os.fsync(handle.fileno())
     tmp.replace(path)
+
+
+def atomic_write_csv(path: str | Path, rows: list[dict], columns) -> None:
+    """``rows`` as CSV with a header of ``columns`` (keys outside them are left out)."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), extrasaction="ignore")
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, buffer.getvalue())

@@ -34,9 +34,7 @@ that a checkpoint near 60 % exists for pi_h even when the curve is steep.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import json
 import time
 from dataclasses import dataclass, field
@@ -54,7 +52,7 @@ from ..data.demos import Transitions
 from ..data.replay import ReplayBuffer
 from ..envs.tasks import EnvConfig
 from ..errors import InputError
-from ..fileio import atomic_write_bytes, atomic_write_text
+from ..fileio import atomic_write_bytes, atomic_write_csv
 from ..runs.checkpoint import checkpoint_bytes
 from ..runs.evaluation import evaluate
 from ..runs.loop import InteractiveLoop
@@ -108,12 +106,6 @@ class ExpertConfig:
 
 
 # -- small pieces ------------------------------------------------------------------
-
-
-def buffer_from_transitions(transitions: Transitions, capacity: int | None = None) -> ReplayBuffer:
-    buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1], capacity or len(transitions))
-    buffer.insert_transitions(transitions)
-    return buffer
 
 
 def bc_warmstart(
@@ -336,11 +328,7 @@ class ExpertTrainer(InteractiveLoop):
         return path
 
     def write_eval_csv(self) -> None:
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=EVAL_COLUMNS, extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(self.rows)
-        atomic_write_text(self.out_dir / "eval.csv", buffer.getvalue())
+        atomic_write_csv(self.out_dir / "eval.csv", self.rows, EVAL_COLUMNS)
 
     def progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
         seconds = max(time.perf_counter() - window_start, 1e-9)

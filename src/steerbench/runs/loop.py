@@ -27,8 +27,6 @@ evaluation episode ``j`` with ``eval_seed + j``, the same for every run.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import pickle
 import time
@@ -45,7 +43,7 @@ from ..agents.bc import BCConfig
 from ..agents.sac import SACConfig
 from ..errors import InputError
 from ..data.interventions import write_interventions
-from ..fileio import atomic_write_bytes, atomic_write_text
+from ..fileio import atomic_write_bytes, atomic_write_csv, atomic_write_text
 from .mixture import Decision, MixedStep, RolloutMixture, Supervisor
 from .checkpoint import checkpoint_bytes
 from .evaluation import evaluate
@@ -218,13 +216,8 @@ class InteractiveLoop:
         """Evaluate the policy alone and append a metrics row (written to progress.csv)."""
         self._evaluate()
 
-    def _write_progress(self) -> None:
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=METRIC_COLUMNS)
-        writer.writeheader()
-        writer.writerows(self.rows)
-        atomic_write_text(self.out_dir / "progress.csv", buffer.getvalue())
-        return buffer.getvalue()
+    def _write_rows(self, name: str) -> None:
+        atomic_write_csv(self.out_dir / name, self.rows, METRIC_COLUMNS)
 
     # -- the pieces of a step -------------------------------------------------------------
 
@@ -242,7 +235,7 @@ class InteractiveLoop:
             "wall_s": round(self.timer.elapsed, 2),
         }
         self.rows.append(row)
-        self._write_progress()
+        self._write_rows("progress.csv")
         self.log(f"[eval] step {self.step}/{self.config.total_steps}: success {row['success_rate']:.0%} "
                  f"over {self.config.eval_episodes} episodes, return {row['eval_return']:.2f}, "
                  f"{self.takeovers} takeovers ({self.intervention_steps} steps) so far")
@@ -356,7 +349,7 @@ class InteractiveLoop:
                   "wall_s": self.rows[-1]["wall_s"] if self.rows else 0.0,
                   "time_per_step": self.timer.split(self.step)}
         atomic_write_text(self.out_dir / "run.json", json.dumps(record, indent=2, default=str) + "\n")
-        atomic_write_text(self.out_dir / "metrics.csv", self._write_progress())
+        self._write_rows("metrics.csv")
         return self.rows
 
     def takeover_log(self) -> pd.DataFrame:
