@@ -2,6 +2,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from steerbench.errors import InputError
 from steerbench.plots.expert_curves import plot_expert_curves, read_eval_tables
 
 
@@ -80,6 +81,22 @@ def test_fig5_has_a_panel_per_task_a_legend_entry_per_algorithm_and_a_footnote(t
     steer = panels[0].get_lines()[0]
     assert list(steer.get_xdata()) == [0, 1000, 2000]
     assert list(steer.get_ydata()) == pytest.approx([0.0, 0.4, 0.85])  # the mean over the two seeds
+
+
+def test_a_task_without_runs_gets_a_panel_that_says_so_and_the_footnote_names_what_is_missing(tmp_path):
+    from steerbench.plots.run_curves import draw_run_curves, missing_runs_text, parse_run_name, read_run_metrics
+
+    metrics = read_run_metrics(made_up_runs(tmp_path))
+    missing = [parse_run_name(name) for name in
+               ("square/steer/stagnation/seed0", "square/steer/stagnation/seed1", "square/hil/stagnation/seed0")]
+    assert missing_runs_text(missing) == "Runs not yet shipped (3): square: STEER seed 0,1; HIL seed 0."
+    assert missing_runs_text([]) == ""
+    fig = draw_run_curves(metrics, ["steer", "hil"], "Fig. 5", "caption", tasks=["square"], missing=missing)
+    panels = [ax for ax in fig.axes if ax.get_title()]
+    assert [ax.get_title() for ax in panels] == ["Lift", "Can", "Square"]
+    assert [t.get_text() for t in panels[2].texts] == ["no square runs yet\n(3 of the grid's runs missing)"]
+    with pytest.raises(InputError, match="not a run name"):
+        parse_run_name("square/steer/seed0")
 
 
 def test_the_curve_band_is_a_student_t_interval_with_a_binomial_floor():

@@ -189,11 +189,20 @@ def test_the_reproduction_renders_from_the_shipped_tables(workdir):
     assert all(name in fig10 for name in ("STEER", "PVP", "SIRIUS", "IWR")) and "HIL" not in fig10
 
 
-def test_a_missing_shipped_run_says_how_to_recompute_it(workdir):
+def test_the_reproduction_renders_from_the_shipped_subset_and_names_the_missing_runs(workdir):
     shutil.rmtree(workdir / "shipped/lite/runs/lift/steer")
+    result = snakemake(workdir, "--cores", "1", "figures/fig5.pdf")
+    assert result.returncode == 0, result.stdout + result.stderr
+    markdown = (workdir / "figures/fig5.md").read_text()
+    assert "Runs not yet shipped (3): lift: STEER seed 0,1,2." in markdown
+    assert "| STEER |" not in markdown and "| HIL |" in markdown
+
+
+def test_a_reproduction_with_no_shipped_run_says_how_to_recompute_it(workdir):
+    shutil.rmtree(workdir / "shipped/lite/runs")
     result = snakemake(workdir, "-n", "figures/fig5.pdf")
     assert result.returncode != 0
-    assert "shipped/lite/runs/lift/steer/stagnation/seed0/metrics.csv is missing" in result.stdout + result.stderr
+    assert "none of its runs is shipped under shipped/lite/runs/" in result.stdout + result.stderr
     assert "--config scale=lite" in result.stdout + result.stderr
 
 
@@ -220,3 +229,16 @@ def test_smoke_runs_every_fig5_algorithm_and_draws_fig5(workdir):
     assert "[train] step 60/120" in log and "env steps/s" in log and "takeovers" in log
     assert (workdir / "results/smoke/figures/fig5.png").is_file()
     assert not (workdir / "figures").exists()
+
+
+def test_a_bad_setting_stops_the_dag_before_any_job_touches_its_outputs(workdir):
+    done = workdir / "results/lite/runs/lift/steer/stagnation/seed0"
+    done.mkdir(parents=True)
+    (done / "metrics.csv").write_text("env_step,success_rate\n0,0.5\n")
+    bad = override(workdir, "bad.yaml", "algorithms: {steer: {decay: 2.0}}\n")
+    result = snakemake(workdir, "--cores", "1", "--forcerun", "run", "--configfile", bad, "--config", "scale=lite",
+                       "--", "results/lite/runs/lift/steer/stagnation/seed0/metrics.csv")
+    assert result.returncode != 0
+    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [run lift/steer]" in result.stderr + result.stdout
+    assert "so no job was started" in result.stderr + result.stdout
+    assert (done / "metrics.csv").read_text() == "env_step,success_rate\n0,0.5\n"

@@ -29,7 +29,7 @@ from .config import (
     resolve_scale,
 )
 from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
-from .errors import SteerbenchError
+from .errors import InputError, SteerbenchError
 
 
 # The config block each subcommand needs beside ``env``, and how to cut it for one task.
@@ -432,18 +432,20 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 def cmd_plot_runs(args: argparse.Namespace) -> int:
     """A runs figure (fig5, ...) from the runs' metrics.csv files."""
-    from .plots.run_curves import plot_run_curves, read_run_metrics, runs_caption
+    from .analysis.runs import comparison, comparison_markdown
+    from .fileio import atomic_write_text
+    from .plots.run_curves import (ALGORITHM_STYLE, missing_runs_text, parse_run_name, plot_run_curves,
+                                   read_run_metrics, runs_caption)
     from .plots.specs import RUN_FIGURES
 
     spec = RUN_FIGURES[args.name]
     metrics = read_run_metrics(args.runs)
     metrics = metrics[metrics["human"] == spec["human"]]
-    from .analysis.runs import comparison, comparison_markdown
-    from .fileio import atomic_write_text
-    from .plots.run_curves import ALGORITHM_STYLE
-
-    caption = runs_caption(metrics, args.scale)
-    written = plot_run_curves(metrics, Path(args.out).with_suffix(""), spec["algorithms"], spec["title"], caption)
+    missing = [parse_run_name(name) for name in args.missing]
+    caption = " ".join(filter(None, [runs_caption(metrics, args.scale), spec.get("note"), missing_runs_text(missing)]))
+    written = plot_run_curves(metrics, Path(args.out).with_suffix(""), spec["algorithms"], spec["title"], caption,
+                              value=spec.get("value", "success_rate"), ylabel=spec.get("ylabel", "success rate"),
+                              tasks=args.tasks, missing=missing)
     shown = metrics[metrics["algorithm"].isin(spec["algorithms"])]
     order = {name: i for i, name in enumerate(spec["algorithms"])}
     table = comparison(shown.sort_values("algorithm", key=lambda names: names.map(order), kind="stable"))
@@ -454,8 +456,41 @@ def cmd_plot_runs(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_headline(args: argparse.Namespace) -> int:
+    """The paper's two headline numbers (success improvement, effort ratio) from the runs' metrics.csv files."""
+    import pandas as pd
+
+    from .analysis.headline import effort_ratios, headline_markdown, success_improvements
+    from .fileio import atomic_write_text
+    from .plots.run_curves import ALGORITHM_STYLE, read_run_metrics, runs_caption
+
+    metrics = read_run_metrics(args.runs)
+    if not 0 < args.threshold_share <= 1:
+        raise ConfigError(f"--threshold-share: expected a share in (0, 1], got {args.threshold_share}")
+    pi_star = metrics.groupby("task")["pi_star_success"].first()
+    unknown = sorted(pi_star[pi_star.isna()].index)
+    if unknown:
+        raise InputError(f"run.json of the {unknown} runs: experts.pi_star_test_success is missing; "
+                         f"the effort threshold is a share of it")
+    thresholds = {task: args.threshold_share * float(value) for task, value in pi_star.items()}
+    improvements = success_improvements(metrics, order=list(ALGORITHM_STYLE))
+    efforts = effort_ratios(metrics, thresholds, order=list(ALGORITHM_STYLE))
+    out = Path(args.out)
+    tidy = pd.concat([improvements.assign(claim="success"), efforts.assign(claim="effort")], ignore_index=True)
+    atomic_write_text(out, tidy.to_csv(index=False))
+    labels = {name: label for name, (label, _) in ALGORITHM_STYLE.items()}
+    markdown = out.with_suffix(".md")
+    atomic_write_text(markdown, headline_markdown(improvements, efforts, labels, args.threshold_share,
+                                                  runs_caption(metrics, args.scale)))
+    print(f"wrote {out} and {markdown}", flush=True)
+    return 0
+
+
+SHIPPED_RUN_FILES = ("metrics.csv", "run.json", "takeover_points.csv")  # kilobytes per run
+
+
 def cmd_ship_runs(args: argparse.Namespace) -> int:
-    """Copy the runs' small tables (metrics.csv, run.json) into a folder for the repository."""
+    """Copy the runs' small tables (metrics.csv, run.json, takeover_points.csv) into a folder for the repository."""
     import shutil
 
     source, target = Path(args.runs), Path(args.to)
@@ -463,48 +498,38 @@ def cmd_ship_runs(args: argparse.Namespace) -> int:
     for metrics in sorted(source.glob("*/*/*/seed*/metrics.csv")):
         folder = target / metrics.parent.relative_to(source)
         folder.mkdir(parents=True, exist_ok=True)
-        for name in ("metrics.csv", "run.json"):
-            shutil.copyfile(metrics.parent / name, folder / name)
+        for name in SHIPPED_RUN_FILES:
+            if (metrics.parent / name).is_file():  # runs from before takeover_points.csv lack it
+                shutil.copyfile(metrics.parent / name, folder / name)
         copied += 1
     if copied == 0:
         raise SteerbenchError(f"{source}: no complete runs (<task>/<algorithm>/<human>/seed<n>/metrics.csv) to ship")
-    print(f"shipped {copied} runs' metrics.csv and run.json: {source} -> {target}", flush=True)
+    print(f"shipped {copied} runs' {', '.join(SHIPPED_RUN_FILES)}: {source} -> {target}", flush=True)
     return 0
-
-
-RUN_SETTINGS_KEYS = ("env", "runs", "algorithm", "humans")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     """One learning run: ``--algorithm`` against simulated human ``--human`` on ``--task`` with ``--seed``.
 
     Resumes from ``--out-dir``/state.pkl when present; writes metrics.csv,
-    run.json, takeovers.parquet and final.msgpack there when complete.
+    run.json, takeovers.parquet, takeover_points.csv and final.msgpack there when complete.
     """
-    from .algorithms import LearnerSpec, algorithm_config, make_algorithm
-    from .config import dataclass_from_mapping, run_settings_for, to_jsonable
+    from .analysis.takeover_points import takeover_points
+    from .algorithms import LearnerSpec, make_algorithm
+    from .config import run_settings_for, to_jsonable
     from .data.demos import load_demos
-    from .envs.tasks import EnvConfig, ManipulationEnv
-    from .humans.models import SimulatedHumanConfig, human_for_run, load_fit
-    from .humans.panel import PanelConfig
+    from .envs.tasks import ManipulationEnv
+    from .humans.models import human_for_run, load_fit
     from .provenance import RUN_PROTOCOL, provenance
-    from .runs.loop import InteractiveLoop, RunConfig
+    from .runs.loop import InteractiveLoop
+    from .settings_check import run_job
 
     if args.settings is not None:
         settings = parse_settings(args.settings)
     else:
         settings = run_settings_for(resolve_scale(load_config_file(args.config), args.scale), args.task, args.algorithm)
-    if not isinstance(settings, dict) or set(settings) != set(RUN_SETTINGS_KEYS):
-        raise ConfigError(f"--settings: expected a mapping with keys {list(RUN_SETTINGS_KEYS)}")
-    env_config = dataclass_from_mapping(EnvConfig, settings["env"], "env")
-    run_config = dataclass_from_mapping(RunConfig, settings["runs"], "runs")
-    algorithm_config(args.algorithm, settings["algorithm"])  # fail on a bad block before anything is built
-    humans = settings["humans"]
-    human_config = dataclass_from_mapping(
-        SimulatedHumanConfig, {k: humans[k] for k in ("parameters", "gates", "action_noise")}, "humans")
-    panel_config = dataclass_from_mapping(PanelConfig, humans["panel"], "humans.panel")
-    if env_config.task != args.task:
-        raise ConfigError(f"--settings: env.task is {env_config.task!r} but --task is {args.task!r}")
+    job = run_job(settings, args.task, args.algorithm, args.human)  # every setting checked before anything is built
+    env_config, run_config, human_config, panel_config = job.env, job.run, job.human, job.panel
     bundle = _load_bundle(args.expert_dir, args.task)
     if bundle.env.action_mode != env_config.action_mode:
         raise ConfigError(f"env.action_mode: the run uses {env_config.action_mode!r} but the expert in "
@@ -536,8 +561,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     log = lambda line: print(line, flush=True)  # noqa: E731
     log(f"[run] {args.task} / {args.algorithm} / {source} / seed {args.seed}: {run_config.total_steps} env steps, "
         f"{demos.num_episodes} demos -> {args.out_dir}")
+    end_tables = lambda log_table, policy: {  # noqa: E731
+        "takeover_points.csv": takeover_points(log_table, bundle, policy)}
     loop = InteractiveLoop(env, eval_env, algorithm, supervisor, run_config, args.out_dir, seed=args.seed,
-                           record=record, source=source, log=log)
+                           record=record, source=source, log=log, end_tables=end_tables)
     rows = loop.run()
     last = rows[-1]
     log(f"[run] done: success {last['success_rate']:.0%} at step {last['env_step']}, {last['interventions']} "
@@ -663,7 +690,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--threads", type=int, help="pin to this many cores")
     run.set_defaults(func=cmd_run)
 
-    ship_runs = commands.add_parser("ship-runs", help="copy complete runs' metrics.csv and run.json for the repository")
+    ship_runs = commands.add_parser("ship-runs", help="copy complete runs' small tables (metrics.csv, run.json, takeover_points.csv) for the repository")
     ship_runs.add_argument("runs", help="a runs folder, e.g. results/lite/runs")
     ship_runs.add_argument("--to", required=True, help="e.g. shipped/lite/runs")
     ship_runs.set_defaults(func=cmd_ship_runs)
@@ -675,7 +702,18 @@ def build_parser() -> argparse.ArgumentParser:
     plot_runs.add_argument("--runs", nargs="+", required=True, help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/)")
     plot_runs.add_argument("--out", required=True, help="output PDF (the PNG goes beside it)")
     plot_runs.add_argument("--scale", default="", help="the scale, for the footnote")
+    plot_runs.add_argument("--tasks", nargs="*", default=[], help="the panels to draw (default: the runs' tasks)")
+    plot_runs.add_argument("--missing", nargs="*", default=[],
+                           help="runs of the grid not shipped yet (task/algorithm/human/seed<n>), for the footnote")
     plot_runs.set_defaults(func=cmd_plot_runs)
+
+    headline = commands.add_parser("headline", help="the paper's two headline numbers from the runs' metrics.csv files")
+    headline.add_argument("--runs", nargs="+", required=True, help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/)")
+    headline.add_argument("--out", required=True, help="output CSV (the Markdown goes beside it)")
+    headline.add_argument("--threshold-share", type=float, default=0.5,
+                          help="the effort threshold as a share of pi*'s test success (default 0.5)")
+    headline.add_argument("--scale", default="", help="the scale, for the caption")
+    headline.set_defaults(func=cmd_headline)
     return parser
 
 

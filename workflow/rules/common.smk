@@ -6,10 +6,13 @@ import os
 # The scale and per-task resolution is the library's, so the rules and the CLI
 # can never disagree about a setting (steerbench.config).
 from steerbench.config import demo_block_for_task, env_block_for_task, expert_block_for_task, resolve_scale
+from steerbench.settings_check import check_every_job
 
 ALL_TASKS = ("lift", "can", "square")
 SCALE = config["scale"]
 CFG = resolve_scale(config, SCALE)
+# Every job's settings typed now, so a bad value stops the DAG before any job deletes its old outputs.
+check_every_job(CFG, f"config (scale {SCALE})")
 TASKS = CFG["tasks"]
 RESULTS = f"results/{SCALE}"
 
@@ -172,7 +175,7 @@ def expert_dir_of(wildcards, input):
 # -- runs: algorithm x human model x task x seed ---------------------------------------
 
 from steerbench.config import run_grid, run_settings_for
-from steerbench.plots.specs import RUN_FIGURES  # which algorithms and human model each runs figure shows
+from steerbench.plots.specs import RUN_FIGURES, RUN_TABLES  # which algorithms and human model each shows
 
 RUNS = run_grid(CFG)
 
@@ -187,7 +190,7 @@ def run_job_json(wildcards):
 
 
 def figure_runs(name, runs):
-    spec = RUN_FIGURES[name]
+    spec = {**RUN_FIGURES, **RUN_TABLES}[name]
     return [r for r in runs if r["algorithm"] in spec["algorithms"] and r["human"] == spec["human"]]
 
 
@@ -200,26 +203,42 @@ def runs_figure_metrics(wildcards):
     return [f"{run_dir(SCALE, run)}/metrics.csv" for run in figure_runs(wildcards.name, RUNS)]
 
 
+def shipped_run_metrics(run):
+    return f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/metrics.csv"
+
+
+def reproduction_runs(name):
+    """(metrics.csv files, runs still missing) of a reproduction figure: the shipped runs at figures.scale,
+    or this DAG's own when it runs at that scale.  A figure renders from the shipped subset and its footnote
+    lists the rest; with none shipped, the error says how to compute them."""
+    runs = figure_runs(name, run_grid(resolved_config(REPRO)))
+    if REPRO == SCALE:
+        return [shipped_run_metrics(r) if os.path.isfile(shipped_run_metrics(r)) else f"{run_dir(SCALE, r)}/metrics.csv"
+                for r in runs], []
+    paths = [shipped_run_metrics(r) for r in runs if os.path.isfile(shipped_run_metrics(r))]
+    if not paths:
+        raise ValueError(
+            f"figures/{name} is the {REPRO} reproduction, but none of its runs is shipped under shipped/{REPRO}/runs/; "
+            f"recompute them with: snakemake --cores 2 figures/{name}.pdf --config scale={REPRO}"
+        )
+    return paths, [r for r in runs if not os.path.isfile(shipped_run_metrics(r))]
+
+
 def reproduction_runs_metrics(wildcards):
-    """The reproduction's metrics.csv files: shipped at figures.scale, or this DAG's own when it runs at that scale."""
+    return reproduction_runs(wildcards.name)[0]
+
+
+def reproduction_runs_panels(wildcards):
+    """--tasks and --missing of the reproduction figure: a panel per grid task, the unshipped runs named."""
     runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
-    paths = []
-    for run in runs:
-        shipped = f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/metrics.csv"
-        if os.path.isfile(shipped):
-            paths.append(shipped)
-        elif REPRO == SCALE:
-            paths.append(f"{run_dir(SCALE, run)}/metrics.csv")
-        else:
-            raise ValueError(
-                f"figures/{wildcards.name} is the {REPRO} reproduction, but {shipped} is missing; "
-                f"recompute it with: snakemake --cores 2 figures/{wildcards.name}.pdf --config scale={REPRO}"
-            )
-    return paths
+    tasks = list(dict.fromkeys(r["task"] for r in runs))
+    missing = [f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in reproduction_runs(wildcards.name)[1]]
+    return f"--tasks {' '.join(tasks)}" + (f" --missing {' '.join(missing)}" if missing else "")
 
 
 def runs_figure_files():
-    return [f"{RESULTS}/figures/{name}.pdf" for name in RUN_FIGURES if figure_runs(name, RUNS)]
+    return ([f"{RESULTS}/figures/{name}.pdf" for name in RUN_FIGURES if figure_runs(name, RUNS)]
+            + [f"{RESULTS}/figures/{name}.csv" for name in RUN_TABLES if figure_runs(name, RUNS)])
 
 
 def job_resource(rule_name, key):

@@ -103,6 +103,7 @@ rule runs_figure_reproduction:
         name="|".join(RUN_FIGURES),
     params:
         scale=REPRO,
+        panels=reproduction_runs_panels,
     resources:
         **job_resources("figures"),
     log:
@@ -110,4 +111,46 @@ rule runs_figure_reproduction:
     conda:
         "../envs/steerbench.yaml"
     shell:
-        "steerbench plot-runs {wildcards.name} --runs {input} --out {output.pdf} --scale {params.scale} > {log} 2>&1"
+        "steerbench plot-runs {wildcards.name} --runs {input} --out {output.pdf} --scale {params.scale} "
+        "{params.panels} > {log} 2>&1"
+
+
+rule headline:
+    input:
+        runs_figure_metrics,
+    output:
+        table=f"{RESULTS}/figures/{{name}}.csv",
+        page=f"{RESULTS}/figures/{{name}}.md",
+    wildcard_constraints:
+        name="|".join(RUN_TABLES),
+    params:
+        scale=SCALE,
+    resources:
+        **job_resources("figures"),
+    log:
+        f"{RESULTS}/logs/figures/{{name}}.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench headline --runs {input} --out {output.table} --scale {params.scale} > {log} 2>&1"
+
+
+rule headline_reproduction:
+    input:
+        reproduction_runs_metrics,
+    output:
+        table="figures/{name}.csv",
+        page="figures/{name}.md",
+    wildcard_constraints:
+        name="|".join(RUN_TABLES),
+    params:
+        scale=REPRO,
+    resources:
+        **job_resources("figures"),
+    log:
+        f"results/{REPRO}/logs/figures/{{name}}_reproduction.log",
+    conda:
+        "../envs/steerbench.yaml"
+    shell:
+        "steerbench headline --runs {input} --out {output.table} --scale {params.scale} > {log} 2>&1"
+

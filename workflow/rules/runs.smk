@@ -14,6 +14,7 @@ rule run:
         record=f"{RESULTS}/runs/{{task}}/{{algorithm}}/{{human}}/seed{{seed}}/run.json",
         checkpoint=f"{RESULTS}/runs/{{task}}/{{algorithm}}/{{human}}/seed{{seed}}/final.msgpack",
         takeovers=f"{RESULTS}/runs/{{task}}/{{algorithm}}/{{human}}/seed{{seed}}/takeovers.parquet",
+        takeover_points=f"{RESULTS}/runs/{{task}}/{{algorithm}}/{{human}}/seed{{seed}}/takeover_points.csv",
     params:
         settings=run_job_json,
         expert_dir=expert_dir_of,

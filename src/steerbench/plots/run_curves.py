@@ -54,10 +54,17 @@ def read_run_metrics(paths) -> pd.DataFrame:
         record = run_record(path)
         frames.append(table.assign(task=match["task"], algorithm=match["algorithm"], human=match["human"],
                                    seed=int(match["seed"]), eval_episodes=evaluation_episodes(record, path),
-                                   protocol=int(record.get("protocol", 1)) if record else float("nan")))
+                                   protocol=int(record.get("protocol", 1)) if record else float("nan"),
+                                   pi_star_success=_pi_star_success(record)))
     if not frames:
         raise InputError("no runs' metrics.csv given")
     return pd.concat(frames, ignore_index=True)
+
+
+def _pi_star_success(record: dict) -> float:
+    """pi*'s success on the expert's test episodes, as the run's run.json records it (NaN if unknown)."""
+    value = (record.get("experts") or {}).get("pi_star_test_success") if record else None
+    return float(value) if value is not None else float("nan")
 
 
 def run_record(metrics_path) -> dict:
@@ -101,21 +108,33 @@ def curve_summary(metrics: pd.DataFrame, value: str = "success_rate") -> pd.Data
 
 
 def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, caption: str,
-                    value: str = "success_rate", ylabel: str = "success rate") -> list[Path]:
+                    value: str = "success_rate", ylabel: str = "success rate", tasks=(),
+                    missing=()) -> list[Path]:
     """:func:`draw_run_curves`, saved as ``<out_stem>.pdf`` and ``.png``."""
-    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel), out_stem)
+    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel, tasks, missing), out_stem)
 
 
 def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
-                    value: str = "success_rate", ylabel: str = "success rate"):
-    """One panel per task: ``value`` against env steps for each of ``algorithms`` present; the figure."""
+                    value: str = "success_rate", ylabel: str = "success rate", tasks=(), missing=()):
+    """One panel per task: ``value`` against env steps for each of ``algorithms`` present; the figure.
+
+    ``tasks`` are the panels the figure should have (default: the tasks of ``metrics``); a panel
+    whose runs are all in ``missing`` (runs not computed or shipped yet, :func:`parse_run_name`)
+    says so instead of staying silently blank.
+    """
     metrics = metrics[metrics["algorithm"].isin(algorithms)]
     if metrics.empty:
         raise InputError(f"{title}: none of the runs is of {list(algorithms)}")
-    tasks = [t for t in TASK_ORDER if t in set(metrics["task"])] + sorted(set(metrics["task"]) - set(TASK_ORDER))
+    present = set(metrics["task"]) | set(tasks)
+    tasks = [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
     summary = curve_summary(metrics, value)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 1.0, 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
+        if task not in set(metrics["task"]):
+            waiting = sum(run["task"] == task for run in missing)
+            ax.text(0.5, 0.5, f"no {task} runs yet\n({waiting} of the grid's runs missing)" if waiting else
+                    f"no {task} runs", ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.35")
+            ax.set_xticks([]), ax.set_yticks([])
         for algorithm in algorithms:
             curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
             if curve.empty:
@@ -139,6 +158,29 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
     fig.tight_layout(rect=(0, 0.08, 0.82, 1))
     footnote(fig, caption)
     return fig
+
+
+def parse_run_name(name: str) -> dict:
+    """``task/algorithm/human/seed<n>`` (a run's folder under ``runs/``) as a dict."""
+    match = re.fullmatch(r"(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)", name)
+    if match is None:
+        raise InputError(f"--missing: {name!r} is not a run name (expected task/algorithm/human/seed<n>)")
+    return {**match.groupdict(), "seed": int(match["seed"])}
+
+
+def missing_runs_text(missing) -> str:
+    """The runs a figure still lacks, per task and algorithm, for its footnote ('' when none)."""
+    if not missing:
+        return ""
+    table = pd.DataFrame(list(missing))
+    parts = []
+    for task in [t for t in TASK_ORDER if t in set(table["task"])] + sorted(set(table["task"]) - set(TASK_ORDER)):
+        rows = table[table["task"] == task]
+        per_algorithm = rows.groupby("algorithm", sort=False)["seed"].apply(
+            lambda seeds: ",".join(str(s) for s in sorted(seeds)))
+        parts.append(f"{task}: " + "; ".join(f"{ALGORITHM_STYLE.get(a, (a,))[0]} seed {s}"
+                                             for a, s in per_algorithm.items()))
+    return f"Runs not yet shipped ({len(table)}): " + " | ".join(parts) + "."
 
 
 def runs_caption(metrics: pd.DataFrame, scale: str) -> str:

@@ -17,7 +17,7 @@ State (agent, buffers, generators, counters, rows so far) is saved to
 ``state.pkl`` at the first episode boundary after each evaluation; a run
 started again on the same folder continues from there and reaches the same
 numbers as one never interrupted.  ``metrics.csv``, ``run.json``,
-``takeovers.parquet`` and ``final.msgpack`` are written only when the run is
+``takeovers.parquet``, ``final.msgpack`` (and the caller's ``end_tables``) are written only when the run is
 complete (``progress.csv`` shows the rows while it runs), so a killed run
 never leaves a half-written result that Snakemake could take as complete.
 
@@ -138,7 +138,7 @@ class InteractiveLoop:
 
     def __init__(self, env, eval_env, algorithm: Learner, supervisor: Supervisor | None, config,
                  out_dir: str | Path, seed: int = 0, record: dict | None = None, source: str = "simulated human: unnamed",
-                 log: Callable = print):
+                 log: Callable = print, end_tables: Callable | None = None):
         self.env, self.eval_env = env, eval_env
         self.algorithm = algorithm
         self.mixture = RolloutMixture(supervisor or NoSupervisor())
@@ -148,6 +148,9 @@ class InteractiveLoop:
         self.record = dict(record or {})  # what run.json says about this run besides the results
         self.source = source  # the takeover log's provenance ("simulated human: stagnation", ...)
         self.log = log
+        # end_tables(takeover_log, final_policy) -> {file name: DataFrame}: small tables made from the
+        # complete run (the takeover points of analysis/takeover_points.py), written before metrics.csv
+        self.end_tables = end_tables
         self.step = 0
         self.episode = 0
         self.takeovers = 0
@@ -381,7 +384,10 @@ class InteractiveLoop:
         self.save_state()
         policy = self.algorithm.policy
         atomic_write_bytes(self.out_dir / "final.msgpack", checkpoint_bytes(policy, with_critic=hasattr(policy, "critic")))
-        write_interventions(self.takeover_log(), self.out_dir / "takeovers.parquet")
+        takeover_log = self.takeover_log()
+        write_interventions(takeover_log, self.out_dir / "takeovers.parquet")
+        for name, table in (self.end_tables(takeover_log, policy) if self.end_tables else {}).items():
+            atomic_write_text(self.out_dir / name, table.to_csv(index=False))
         record = {**self.record, "seed": self.seed, "env_steps": self.step, "episodes": self.episode,
                   "takeovers": self.takeovers, "intervention_steps": self.intervention_steps,
                   "wall_s": self.rows[-1]["wall_s"] if self.rows else 0.0,

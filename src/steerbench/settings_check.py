@@ -1,0 +1,142 @@
+"""Every job's settings, typed and checked before any job starts.
+
+The schema (``workflow/schemas/config.schema.yaml``) checks names and basic
+types; the typed configs check values (a decay in (0, 1), a positive budget,
+...).  Checked only inside a job, a bad value would pass the schema and a dry
+run, and Snakemake would delete the job's earlier outputs (a completed run's
+``metrics.csv``) before the job failed.  :func:`check_every_job` builds each
+job's typed settings exactly as its CLI command does, for every task and every
+run of the grid, and raises one :class:`ConfigError` that names each bad
+setting; the Snakefile calls it while it builds the DAG.
+
+:func:`run_job` is the one parser of a run's settings, shared by
+``steerbench run`` and the check.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from .config import (ConfigError, dataclass_from_mapping, demo_block_for_task, env_block_for_task,
+                     expert_block_for_task, run_grid, run_settings_for)
+from .errors import InputError
+
+RUN_SETTINGS_KEYS = ("env", "runs", "algorithm", "humans")
+
+
+@dataclass(frozen=True)
+class RunJob:
+    """A run's typed settings: environment, loop, the algorithm's block, the simulated human and the panel."""
+
+    env: Any  # envs.tasks.EnvConfig
+    run: Any  # runs.loop.RunConfig
+    algorithm: Any  # the algorithm's config dataclass
+    human: Any  # humans.models.SimulatedHumanConfig
+    panel: Any  # humans.panel.PanelConfig
+
+
+def run_job(settings: Any, task: str, algorithm: str, human: str | None = None) -> RunJob:
+    """A run's settings (``config.run_settings_for``, or ``--settings``) as typed configs; bad ones raise by name."""
+    parts, problems = _run_parts(settings, task, algorithm, human)
+    if problems:
+        raise ConfigError("; ".join(problems))
+    return RunJob(**parts)
+
+
+def _run_parts(settings: Any, task: str, algorithm: str, human: str | None) -> tuple[dict, list[str]]:
+    """Each part of a run's settings typed on its own, so that every bad part is reported, not the first only."""
+    from .algorithms import algorithm_config
+    from .envs.tasks import EnvConfig
+    from .humans.models import SimulatedHumanConfig
+    from .humans.panel import PanelConfig
+    from .runs.loop import RunConfig
+
+    if not isinstance(settings, dict) or set(settings) != set(RUN_SETTINGS_KEYS):
+        raise ConfigError(f"--settings: expected a mapping with keys {list(RUN_SETTINGS_KEYS)}")
+    humans = settings["humans"]
+    if not isinstance(humans, dict) or not {"parameters", "gates", "action_noise", "panel"} <= set(humans):
+        raise ConfigError("humans: expected a mapping with parameters, gates, action_noise and panel")
+
+    def env():
+        config = dataclass_from_mapping(EnvConfig, settings["env"], "env")
+        if config.task != task:
+            raise ConfigError(f"--settings: env.task is {config.task!r} but --task is {task!r}")
+        return config
+
+    builders = {
+        "env": env,
+        "run": lambda: dataclass_from_mapping(RunConfig, settings["runs"], "runs"),
+        "algorithm": lambda: algorithm_config(algorithm, settings["algorithm"]),
+        "human": lambda: dataclass_from_mapping(
+            SimulatedHumanConfig, {k: humans[k] for k in ("parameters", "gates", "action_noise")}, "humans"),
+        "panel": lambda: dataclass_from_mapping(PanelConfig, humans["panel"], "humans.panel"),
+    }
+    parts, problems = {}, []
+    if human is not None:
+        _collect(problems, lambda: _check_human(human))
+    for name, build in builders.items():
+        parts[name] = _collect(problems, build)
+    return parts, problems
+
+
+def _collect(problems: list[str], build: Callable[[], Any]) -> Any:
+    """``build()``, or None with its error's message appended to ``problems``."""
+    try:
+        return build()
+    except KeyError as error:
+        problems.append(f"missing key {error}")
+    except (InputError, ValueError, TypeError) as error:
+        problems.append(str(error))
+    return None
+
+
+def _check_human(name: str) -> None:
+    from .humans.models import HUMAN_MODELS
+
+    known = [*HUMAN_MODELS, "perfect_expert"]
+    if name not in known:
+        raise ConfigError(f"human model {name!r}: expected one of {known}")
+
+
+def check_every_job(resolved: dict, where: str = "config") -> None:
+    """Build every job's typed settings for this resolved scale; one ConfigError naming each bad setting."""
+    from .data.scripted_demos import demo_job_from_settings
+    from .experts.train import expert_job_from_settings
+    from .humans.fitting import FitConfig
+    from .humans.panel import PanelConfig
+
+    jobs_of: dict[str, list[str]] = {}  # message -> the jobs it would fail
+
+    def attempt(job: str, build: Callable[[], Any]) -> None:
+        problems: list[str] = []
+        _collect(problems, build)
+        for message in problems:
+            jobs_of.setdefault(message, []).append(job)
+
+    for task in resolved["tasks"]:
+        env = env_block_for_task(resolved, task)
+        attempt(f"demos {task}", lambda: demo_job_from_settings(
+            {"env": env, "demos": demo_block_for_task(resolved, task)}))
+        attempt(f"expert {task}", lambda: expert_job_from_settings(
+            {"env": env, "experts": expert_block_for_task(resolved, task)}))
+    humans = resolved.get("humans", {})
+    attempt("panel", lambda: dataclass_from_mapping(PanelConfig, humans.get("panel", {}), "humans.panel"))
+    attempt("fit-humans", lambda: dataclass_from_mapping(FitConfig, humans.get("fit", {}), "humans.fit"))
+    runs = []
+    attempt("runs.grid", lambda: runs.extend(run_grid(resolved)))
+    # A run's settings depend on its task and algorithm only; its human adds just a name to check.
+    first_human = {}
+    for run in runs:
+        first_human.setdefault((run["task"], run["algorithm"]), run["human"])
+    for (task, algorithm), human in first_human.items():
+        settings = run_settings_for(resolved, task, algorithm)
+        for message in _run_parts(settings, task, algorithm, None)[1]:
+            jobs_of.setdefault(message, []).append(f"run {task}/{algorithm}")
+    for human in dict.fromkeys(run["human"] for run in runs):
+        attempt("runs.grid", lambda: _check_human(human))
+    if jobs_of:
+        lines = [f"{message}  [{', '.join(jobs[:3])}{f' and {len(jobs) - 3} more' if len(jobs) > 3 else ''}]"
+                 for message, jobs in jobs_of.items()]
+        raise ConfigError(f"{where}: {len(lines)} setting(s) would fail their jobs, so no job was started:\n  "
+                          + "\n  ".join(lines))

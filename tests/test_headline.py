@@ -1,0 +1,77 @@
+"""The headline numbers: STEER's success improvement and the effort ratio, with their bootstrap intervals."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from steerbench.analysis.headline import effort_ratios, final_success, headline_markdown, success_improvements
+
+
+def curve(task, algorithm, seed, success, steps_per_point=100):
+    """A run's metrics rows: evaluations at 0, 1000, 2000, ...; intervention steps growing by ``steps_per_point``."""
+    return pd.DataFrame({"task": task, "algorithm": algorithm, "seed": seed, "env_step": np.arange(len(success)) * 1000,
+                         "success_rate": success, "intervention_steps": np.arange(len(success)) * steps_per_point})
+
+
+def table(*runs):
+    return pd.concat(runs, ignore_index=True)
+
+
+# Lift: 3 seeds each, Can: 2 seeds each (the grid's tasks have different seed counts)
+METRICS = table(
+    *[curve("lift", "steer", s, [0.0, 0.4, 0.8]) for s in range(3)],
+    *[curve("lift", "hil", s, [0.0, 0.2, 0.4], steps_per_point=200) for s in range(3)],
+    *[curve("lift", "rlif", s, [0.0, 0.0, 0.0]) for s in range(3)],
+    *[curve("can", "steer", s, [0.0, 0.2, 0.6]) for s in range(2)],
+    *[curve("can", "hil", s, [0.0, 0.1, 0.2], steps_per_point=200) for s in range(2)],
+    *[curve("can", "rlif", s, [0.0, 0.0, 0.0]) for s in range(2)],
+)
+
+
+def test_final_success_is_each_runs_last_evaluation():
+    finals = final_success(METRICS)
+    assert len(finals) == 15 and set(finals["env_step"]) == {2000}
+    assert finals.loc[(finals["task"] == "can") & (finals["algorithm"] == "steer"), "success_rate"].tolist() == [0.6, 0.6]
+
+
+def test_the_improvement_is_relative_over_the_mean_over_tasks_and_absolute_where_the_baseline_is_zero():
+    rows = success_improvements(METRICS, resamples=200).set_index("baseline")
+    s, b = (0.8 + 0.6) / 2, (0.4 + 0.2) / 2
+    assert rows.loc["hil", "improvement"] == pytest.approx((s - b) / b) and rows.loc["hil", "kind"] == "relative"
+    assert rows.loc["rlif", "improvement"] == pytest.approx(s) and rows.loc["rlif", "kind"] == "absolute"
+    # identical seeds: every resample gives the point, so the interval has no width
+    assert rows.loc["hil", "low"] == pytest.approx(rows.loc["hil", "improvement"])
+    assert rows.loc["hil", "high"] == pytest.approx(rows.loc["hil", "improvement"])
+    best = rows.loc["best other per task"]
+    assert best["baseline_success"] == pytest.approx(b)  # HIL is the best other on both tasks
+
+
+def test_the_interval_widens_with_spread_over_seeds_and_holds_the_point():
+    noisy = table(*[curve("lift", "steer", s, [0.0, 0.5, v]) for s, v in enumerate([0.2, 0.6, 1.0, 0.8])],
+                  *[curve("lift", "hil", s, [0.0, 0.2, v]) for s, v in enumerate([0.1, 0.5, 0.3, 0.3])])
+    row = success_improvements(noisy, resamples=500, seed=1).iloc[0]
+    assert row["low"] < row["improvement"] < row["high"]
+    again = success_improvements(noisy, resamples=500, seed=1).iloc[0]
+    assert (again["low"], again["high"]) == (row["low"], row["high"])  # seeded
+
+
+def test_effort_is_the_intervention_steps_where_the_mean_curve_first_reaches_the_threshold():
+    efforts = effort_ratios(METRICS, {"lift": 0.4, "can": 0.2}, resamples=100).set_index(["task", "algorithm"])
+    assert efforts.loc[("lift", "steer"), "intervention_steps"] == 100  # reaches 0.4 at the second point
+    assert efforts.loc[("lift", "hil"), "intervention_steps"] == 400  # reaches 0.4 at the third point
+    assert efforts.loc[("lift", "hil"), "ratio_to_steer"] == pytest.approx(4.0)
+    assert efforts.loc[("lift", "steer"), "ratio_to_steer"] == pytest.approx(1.0)
+    never = efforts.loc[("lift", "rlif")]
+    assert not never["reached"] and never["ratio_is_lower_bound"] and never["intervention_steps"] == 200
+    assert efforts.loc[("can", "hil"), "ratio_to_steer"] == pytest.approx(4.0)
+
+
+def test_the_page_says_not_reached_with_the_lower_bound_and_no_ratio_for_a_zero_baseline():
+    page = headline_markdown(success_improvements(METRICS, resamples=50),
+                             effort_ratios(METRICS, {"lift": 0.4}, resamples=50), {"hil": "HIL", "rlif": "RLIF"},
+                             0.5, "scale: test")
+    assert "| lift | RLIF | 0.40 | not reached (> 200) | > 2.00 |" in page
+    assert "| RLIF | 0.70 | 0.00 | +0.70 | no ratio (baseline at 0) |" in page
+    assert page.rstrip().endswith("scale: test")

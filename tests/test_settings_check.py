@@ -1,0 +1,49 @@
+"""Every job's settings are typed before any job starts: a bad value stops the DAG, not a job halfway."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from steerbench.config import ConfigError, deep_merge, resolve_scale
+from steerbench.settings_check import check_every_job, run_job
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((ROOT / "config.yaml").read_text())
+
+
+@pytest.mark.parametrize("scale", sorted(CONFIG["scales"]))
+def test_the_shipped_config_passes_at_every_scale(scale):
+    check_every_job(resolve_scale(CONFIG, scale))
+
+
+def test_a_bad_value_deep_in_an_algorithm_block_is_named_before_any_job():
+    bad = deep_merge(CONFIG, {"algorithms": {"steer": {"decay": 2.0}}})
+    with pytest.raises(ConfigError, match=r"algorithms\.steer\.decay: expected epsilon in \[0, 1\), "
+                                          r"got 2\.0  \[run lift/steer\]"):
+        check_every_job(resolve_scale(bad, "lite"), "config (scale lite)")
+
+
+def test_every_bad_setting_is_listed_at_once():
+    bad = deep_merge(CONFIG, {"algorithms": {"steer": {"decay": 2.0}}, "runs": {"rate_window": 0},
+                              "humans": {"fit": {"segment_quantile": "most"}}})
+    with pytest.raises(ConfigError) as raised:
+        check_every_job(resolve_scale(bad, "smoke"), "config (scale smoke)")
+    message = str(raised.value)
+    assert message.startswith("config (scale smoke): ") and "so no job was started" in message
+    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [run lift/steer]" in message
+    assert "runs.rate_window: expected a positive integer, got 0  [run lift/steer, run lift/steer_no_decay, " in message
+    assert "humans.fit.segment_quantile" in message
+
+
+def test_a_run_with_an_unknown_human_model_is_refused_by_name():
+    from steerbench.config import run_settings_for
+
+    settings = run_settings_for(resolve_scale(CONFIG, "smoke"), "lift", "hil")
+    assert run_job(settings, "lift", "hil", "stagnation").algorithm is not None
+    with pytest.raises(ConfigError, match="human model 'stagnashun'"):
+        run_job(settings, "lift", "hil", "stagnashun")
+    with pytest.raises(ConfigError, match="env.task is 'lift' but --task is 'can'"):
+        run_job(settings, "can", "hil")
