@@ -333,14 +333,15 @@ scales:
     humans:
       tasks: [lift, can]   # the tasks with a lite expert (Square's did not learn: docs/expert_recipes.md)
       panel: {episodes_per_stage: 6}  # 4 x 6 x 6 = 144 episodes per task: gate differences are small, so more data
-    runs:                # Fig. 5's comparison on Lift, CPU-sized (docs/runs.md); results ship in shipped/lite/runs/
+    runs:                # Figs. 5, 7 and 10 and the headline on three tasks, CPU-sized (docs/grid_plan.md);
+                         # results ship in shipped/lite/runs/
       grid:
-        - tasks: [lift]
-          algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif]
+        - tasks: [lift]   # Fig. 5's five and Fig. 10's other three
+          algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif, pvp, iwr, sirius]
           humans: [stagnation]
-          seeds: [0, 1, 2]
-        - tasks: [lift]   # Fig. 10's other baselines (STEER's runs are above)
-          algorithms: [pvp, iwr, sirius]
+          seeds: [0, 1, 2, 3, 4]
+        - tasks: [can, square]
+          algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif, pvp, iwr, sirius]
           humans: [stagnation]
           seeds: [0, 1, 2]
       total_steps: {lift: 20000, can: 30000, square: 30000}  # the three-task grid's lite budgets

@@ -159,13 +159,15 @@ def test_the_smoke_grid_runs_every_algorithm_and_every_human_model(config):
     assert len(runs) == len({tuple(r.values()) for r in runs})  # no run twice
 
 
-def test_the_lite_grid_is_the_main_comparison_on_lift_with_three_seeds(config):
+def test_the_lite_grid_is_figs_5_and_10_on_three_tasks_with_five_seeds_on_lift(config):
     from steerbench.config import run_grid
 
     runs = run_grid(resolve_scale(config, "lite"))
     assert {r["algorithm"] for r in runs} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif", "pvp", "iwr", "sirius"}
-    assert {(r["task"], r["human"]) for r in runs} == {("lift", "stagnation")}
-    assert sorted({r["seed"] for r in runs}) == [0, 1, 2]
+    assert {r["human"] for r in runs} == {"stagnation"}
+    seeds = {task: sorted({r["seed"] for r in runs if r["task"] == task}) for task in ("lift", "can", "square")}
+    assert seeds == {"lift": [0, 1, 2, 3, 4], "can": [0, 1, 2], "square": [0, 1, 2]}
+    assert len(runs) == 8 * (5 + 3 + 3)
 
 
 def test_a_grid_task_outside_the_scale_is_refused(config):

@@ -22,7 +22,7 @@ def test_the_shipped_config_passes_at_every_scale(scale):
 def test_a_bad_value_deep_in_an_algorithm_block_is_named_before_any_job():
     bad = deep_merge(CONFIG, {"algorithms": {"steer": {"decay": 2.0}}})
     with pytest.raises(ConfigError, match=r"algorithms\.steer\.decay: expected epsilon in \[0, 1\), "
-                                          r"got 2\.0  \[run lift/steer\]"):
+                                          r"got 2\.0  \[run lift/steer"):
         check_every_job(resolve_scale(bad, "lite"), "config (scale lite)")
 
 

@@ -57,13 +57,13 @@ def test_every_job_asks_a_cluster_for_the_scales_resources(workdir):
 
     rules = re.findall(r"^rule (\w+):", "".join(p.read_text() for p in (workdir / "workflow/rules").glob("*.smk")), re.M)
     result = snakemake(workdir, "-n", "-p", "--config", "scale=lite", "--forceall",
-                       "results/lite/runs/lift/steer/stagnation/seed0/metrics.csv", "results/lite/figures/fig5.pdf")
+                       "results/lite/runs/lift/steer/stagnation/seed0/metrics.csv", "results/lite/figures/fig2.pdf")
     assert result.returncode == 0, result.stderr
     out = result.stdout + result.stderr
     jobs = dict(re.findall(r"^(?:local)?rule (\w+):.*?resources: ([^\n]*)", out, re.M | re.S))
     assert "runtime=30" in jobs["run"] and "mem_mb=8000" in jobs["run"] and "cpus_per_task=1" in jobs["run"]
     assert "runtime=30" in jobs["expert"]  # lite Lift: twice the measured 12 min, rounded up
-    assert "runtime=10" in jobs["runs_figure"] and "gres" not in jobs["runs_figure"]
+    assert "runtime=10" in jobs["figure"] and "gres" not in jobs["figure"]
     assert set(jobs) <= set(rules)
     for rule in set(rules) - {"collect_interventions"}:  # a person at a keyboard: never a cluster job
         block = re.search(rf"^rule {rule}:(.*?)(?=^rule |\Z)", "".join(
@@ -239,6 +239,6 @@ def test_a_bad_setting_stops_the_dag_before_any_job_touches_its_outputs(workdir)
     result = snakemake(workdir, "--cores", "1", "--forcerun", "run", "--configfile", bad, "--config", "scale=lite",
                        "--", "results/lite/runs/lift/steer/stagnation/seed0/metrics.csv")
     assert result.returncode != 0
-    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [run lift/steer]" in result.stderr + result.stdout
+    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [run lift/steer" in result.stderr + result.stdout
     assert "so no job was started" in result.stderr + result.stdout
     assert (done / "metrics.csv").read_text() == "env_step,success_rate\n0,0.5\n"

@@ -346,23 +346,19 @@ def cmd_human_signals(args: argparse.Namespace) -> int:
 
 
 def _read_signal_tables(pairs: list[str]):
-    from .plots.human_analyses import read_signals
+    from .data.signals_table import read_signals
 
     paths = _task_paths(pairs, "--signals")
     return {task: read_signals({task: path}) for task, path in paths.items()}
 
 
-def _experts_note(tables: dict) -> str:
-    """Which expert gave each task's V* and Q* (the signals tables record it)."""
-    return "; ".join(f"{task}: {t['expert'].iloc[0]}" for task, t in tables.items() if "expert" in t)
-
-
 def _data_caption(tables: dict, scale: str) -> str:
     import pandas as pd
 
-    from .plots.human_analyses import provenance
+    from .plots.human_analyses import experts_note, provenance
 
-    return f"scale: {scale}; data: {provenance(pd.concat(tables.values(), ignore_index=True))}; experts: {_experts_note(tables)}"
+    signals = pd.concat(tables.values(), ignore_index=True)
+    return f"scale: {scale}; data: {provenance(signals)}; experts: {experts_note(signals)}"
 
 
 def cmd_fit_humans(args: argparse.Namespace) -> int:
@@ -417,72 +413,18 @@ def cmd_fit_humans(args: argparse.Namespace) -> int:
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
-    """Render one of the intervention-data figures (fig2, fig4) from signals tables."""
-    import pandas as pd
+    """Render one registered figure or table (plots/registry.py) from its sources."""
+    from .plots.registry import Sources, target
 
-    from .plots.human_analyses import plot_fig2, plot_fig4
-
-    tables = _read_signal_tables(args.signals)
-    signals = pd.concat(tables.values(), ignore_index=True)
-    plot = {"fig2": plot_fig2, "fig4": plot_fig4}[args.name]
-    written = plot(signals, Path(args.out).with_suffix(""), args.scale, _experts_note(tables))
+    spec = target(args.name)
+    if spec.reads == "signals" and not args.signals:
+        raise ConfigError(f"{args.name} reads signals tables: give --signals TASK=path ...")
+    if spec.reads != "signals" and not args.runs:
+        raise ConfigError(f"{args.name} reads runs: give --runs .../{'takeover_points' if spec.reads != 'runs' else 'metrics'}.csv ...")
+    sources = Sources(signals=_task_paths(args.signals, "--signals") if args.signals else {},
+                      runs=tuple(args.runs), tasks=tuple(args.tasks), missing=tuple(args.missing))
+    written = spec.render(sources, Path(args.out).with_suffix(""), args.scale)
     print("wrote " + " and ".join(str(p) for p in written), flush=True)
-    return 0
-
-
-def cmd_plot_runs(args: argparse.Namespace) -> int:
-    """A runs figure (fig5, ...) from the runs' metrics.csv files."""
-    from .analysis.runs import comparison, comparison_markdown
-    from .fileio import atomic_write_text
-    from .plots.run_curves import (ALGORITHM_STYLE, missing_runs_text, parse_run_name, plot_run_curves,
-                                   read_run_metrics, runs_caption)
-    from .plots.specs import RUN_FIGURES
-
-    spec = RUN_FIGURES[args.name]
-    metrics = read_run_metrics(args.runs)
-    metrics = metrics[metrics["human"] == spec["human"]]
-    missing = [parse_run_name(name) for name in args.missing]
-    caption = " ".join(filter(None, [runs_caption(metrics, args.scale), spec.get("note"), missing_runs_text(missing)]))
-    written = plot_run_curves(metrics, Path(args.out).with_suffix(""), spec["algorithms"], spec["title"], caption,
-                              value=spec.get("value", "success_rate"), ylabel=spec.get("ylabel", "success rate"),
-                              tasks=args.tasks, missing=missing)
-    shown = metrics[metrics["algorithm"].isin(spec["algorithms"])]
-    order = {name: i for i, name in enumerate(spec["algorithms"])}
-    table = comparison(shown.sort_values("algorithm", key=lambda names: names.map(order), kind="stable"))
-    labels = {name: label for name, (label, _) in ALGORITHM_STYLE.items()}
-    markdown = Path(args.out).with_suffix(".md")
-    atomic_write_text(markdown, comparison_markdown(table, labels, caption))
-    print("wrote " + " and ".join(str(p) for p in [*written, markdown]), flush=True)
-    return 0
-
-
-def cmd_headline(args: argparse.Namespace) -> int:
-    """The paper's two headline numbers (success improvement, effort ratio) from the runs' metrics.csv files."""
-    import pandas as pd
-
-    from .analysis.headline import effort_ratios, headline_markdown, success_improvements
-    from .fileio import atomic_write_text
-    from .plots.run_curves import ALGORITHM_STYLE, read_run_metrics, runs_caption
-
-    metrics = read_run_metrics(args.runs)
-    if not 0 < args.threshold_share <= 1:
-        raise ConfigError(f"--threshold-share: expected a share in (0, 1], got {args.threshold_share}")
-    pi_star = metrics.groupby("task")["pi_star_success"].first()
-    unknown = sorted(pi_star[pi_star.isna()].index)
-    if unknown:
-        raise InputError(f"run.json of the {unknown} runs: experts.pi_star_test_success is missing; "
-                         f"the effort threshold is a share of it")
-    thresholds = {task: args.threshold_share * float(value) for task, value in pi_star.items()}
-    improvements = success_improvements(metrics, order=list(ALGORITHM_STYLE))
-    efforts = effort_ratios(metrics, thresholds, order=list(ALGORITHM_STYLE))
-    out = Path(args.out)
-    tidy = pd.concat([improvements.assign(claim="success"), efforts.assign(claim="effort")], ignore_index=True)
-    atomic_write_text(out, tidy.to_csv(index=False))
-    labels = {name: label for name, (label, _) in ALGORITHM_STYLE.items()}
-    markdown = out.with_suffix(".md")
-    atomic_write_text(markdown, headline_markdown(improvements, efforts, labels, args.threshold_share,
-                                                  runs_caption(metrics, args.scale)))
-    print(f"wrote {out} and {markdown}", flush=True)
     return 0
 
 
@@ -671,11 +613,18 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("--scale", required=True)
     fit.set_defaults(func=cmd_fit_humans)
 
-    figure = commands.add_parser("figure", help="render an intervention-data figure from signals tables")
-    figure.add_argument("name", choices=["fig2", "fig4"])
-    figure.add_argument("--signals", nargs="+", required=True, help="TASK=path/to/signals.parquet")
-    figure.add_argument("--out", required=True, help="output path; the .pdf and .png beside it are written")
-    figure.add_argument("--scale", required=True)
+    from .plots.registry import RENDERED
+
+    figure = commands.add_parser("figure", help="render a registered figure or table (plots/registry.py)")
+    figure.add_argument("name", choices=RENDERED)
+    figure.add_argument("--signals", nargs="*", default=[], help="TASK=path/to/signals.parquet (signals targets)")
+    figure.add_argument("--runs", nargs="*", default=[],
+                        help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/; runs targets)")
+    figure.add_argument("--out", required=True, help="output path; the .pdf, .png and .md (or .csv and .md) beside it")
+    figure.add_argument("--scale", required=True, help="the scale, for the caption")
+    figure.add_argument("--tasks", nargs="*", default=[], help="the panels of a runs figure (default: the runs' tasks)")
+    figure.add_argument("--missing", nargs="*", default=[],
+                        help="runs of the grid not shipped yet (task/algorithm/human/seed<n>), for the caption")
     figure.set_defaults(func=cmd_figure)
     run = commands.add_parser("run", help="one learning run: an algorithm against a simulated human")
     _add_settings_arguments(run)
@@ -695,25 +644,7 @@ def build_parser() -> argparse.ArgumentParser:
     ship_runs.add_argument("--to", required=True, help="e.g. shipped/lite/runs")
     ship_runs.set_defaults(func=cmd_ship_runs)
 
-    from .plots.specs import RUN_FIGURES
 
-    plot_runs = commands.add_parser("plot-runs", help="a runs figure (fig5, ...) from the runs' metrics.csv files")
-    plot_runs.add_argument("name", choices=sorted(RUN_FIGURES))
-    plot_runs.add_argument("--runs", nargs="+", required=True, help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/)")
-    plot_runs.add_argument("--out", required=True, help="output PDF (the PNG goes beside it)")
-    plot_runs.add_argument("--scale", default="", help="the scale, for the footnote")
-    plot_runs.add_argument("--tasks", nargs="*", default=[], help="the panels to draw (default: the runs' tasks)")
-    plot_runs.add_argument("--missing", nargs="*", default=[],
-                           help="runs of the grid not shipped yet (task/algorithm/human/seed<n>), for the footnote")
-    plot_runs.set_defaults(func=cmd_plot_runs)
-
-    headline = commands.add_parser("headline", help="the paper's two headline numbers from the runs' metrics.csv files")
-    headline.add_argument("--runs", nargs="+", required=True, help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/)")
-    headline.add_argument("--out", required=True, help="output CSV (the Markdown goes beside it)")
-    headline.add_argument("--threshold-share", type=float, default=0.5,
-                          help="the effort threshold as a share of pi*'s test success (default 0.5)")
-    headline.add_argument("--scale", default="", help="the scale, for the caption")
-    headline.set_defaults(func=cmd_headline)
     return parser
 
 

@@ -175,7 +175,7 @@ def expert_dir_of(wildcards, input):
 # -- runs: algorithm x human model x task x seed ---------------------------------------
 
 from steerbench.config import run_grid, run_settings_for
-from steerbench.plots.specs import RUN_FIGURES, RUN_TABLES  # which algorithms and human model each shows
+from steerbench.plots.registry import FIGURES, TABLES, TARGETS  # the one list of figures and tables
 
 RUNS = run_grid(CFG)
 
@@ -190,55 +190,79 @@ def run_job_json(wildcards):
 
 
 def figure_runs(name, runs):
-    spec = {**RUN_FIGURES, **RUN_TABLES}[name]
-    return [r for r in runs if r["algorithm"] in spec["algorithms"] and r["human"] == spec["human"]]
+    spec = TARGETS[name]
+    return [r for r in runs if r["algorithm"] in spec.algorithms and r["human"] == spec.human]
 
 
 def run_files():
     return [f"{run_dir(SCALE, run)}/metrics.csv" for run in RUNS]
 
 
-def runs_figure_metrics(wildcards):
-    """This scale's metrics.csv of every grid run the figure shows."""
-    return [f"{run_dir(SCALE, run)}/metrics.csv" for run in figure_runs(wildcards.name, RUNS)]
+def shipped_run_file(run, file):
+    return f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/{file}"
 
 
-def shipped_run_metrics(run):
-    return f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/metrics.csv"
+def run_file_of(name):
+    """The file of each run a target reads: takeover_points.csv or metrics.csv."""
+    return "takeover_points.csv" if TARGETS[name].reads == "takeover_points" else "metrics.csv"
 
 
 def reproduction_runs(name):
-    """(metrics.csv files, runs still missing) of a reproduction figure: the shipped runs at figures.scale,
-    or this DAG's own when it runs at that scale.  A figure renders from the shipped subset and its footnote
+    """(run files, runs still missing) of a reproduction target: the shipped runs at figures.scale,
+    or this DAG's own when it runs at that scale.  A target renders from the shipped subset and its caption
     lists the rest; with none shipped, the error says how to compute them."""
-    runs = figure_runs(name, run_grid(resolved_config(REPRO)))
+    runs, file = figure_runs(name, run_grid(resolved_config(REPRO))), run_file_of(name)
     if REPRO == SCALE:
-        return [shipped_run_metrics(r) if os.path.isfile(shipped_run_metrics(r)) else f"{run_dir(SCALE, r)}/metrics.csv"
+        return [shipped_run_file(r, file) if os.path.isfile(shipped_run_file(r, file)) else f"{run_dir(SCALE, r)}/{file}"
                 for r in runs], []
-    paths = [shipped_run_metrics(r) for r in runs if os.path.isfile(shipped_run_metrics(r))]
+    paths = [shipped_run_file(r, file) for r in runs if os.path.isfile(shipped_run_file(r, file))]
     if not paths:
         raise ValueError(
-            f"figures/{name} is the {REPRO} reproduction, but none of its runs is shipped under shipped/{REPRO}/runs/; "
-            f"recompute them with: snakemake --cores 2 figures/{name}.pdf --config scale={REPRO}"
+            f"figures/{name} is the {REPRO} reproduction, but none of its runs' {file} is shipped under "
+            f"shipped/{REPRO}/runs/; recompute them with: snakemake --cores 2 figures/{name}.pdf --config scale={REPRO}"
         )
-    return paths, [r for r in runs if not os.path.isfile(shipped_run_metrics(r))]
+    return paths, [r for r in runs if not os.path.isfile(shipped_run_file(r, file))]
 
 
-def reproduction_runs_metrics(wildcards):
-    return reproduction_runs(wildcards.name)[0]
+def target_sources(wildcards):
+    """(input files, `steerbench figure` arguments) of a target under its root: figures/ is the reproduction
+    (shipped tables at figures.scale), results/<scale>/figures/ this scale's own results."""
+    spec, reproduction = TARGETS[wildcards.name], wildcards.root == ""
+    if spec.reads == "signals":
+        signals = reproduction_signals() if reproduction else {task: signals_file(task) for task in HUMAN_TASKS}
+        return list(signals.values()), "--signals " + " ".join(f"{t}={p}" for t, p in signals.items())
+    if reproduction:
+        paths, missing = reproduction_runs(wildcards.name)
+        runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
+    else:
+        runs = figure_runs(wildcards.name, RUNS)
+        paths, missing = [f"{run_dir(SCALE, run)}/{run_file_of(wildcards.name)}" for run in runs], []
+    tasks = " ".join(dict.fromkeys(r["task"] for r in runs))
+    names = " ".join(f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in missing)
+    return paths, f"--runs {' '.join(paths)} --tasks {tasks}" + (f" --missing {names}" if names else "")
 
 
-def reproduction_runs_panels(wildcards):
-    """--tasks and --missing of the reproduction figure: a panel per grid task, the unshipped runs named."""
-    runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
-    tasks = list(dict.fromkeys(r["task"] for r in runs))
-    missing = [f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in reproduction_runs(wildcards.name)[1]]
-    return f"--tasks {' '.join(tasks)}" + (f" --missing {' '.join(missing)}" if missing else "")
+def target_inputs(wildcards):
+    return target_sources(wildcards)[0]
+
+
+def target_arguments(wildcards):
+    return target_sources(wildcards)[1]
+
+
+def target_scale(wildcards):
+    return REPRO if wildcards.root == "" else SCALE
+
+
+def drawn(names):
+    """The registered targets the `figure` and `table` rules draw (not the fit's own tables)."""
+    return [name for name in names if TARGETS[name].draw != "fit-humans"]
 
 
 def runs_figure_files():
-    return ([f"{RESULTS}/figures/{name}.pdf" for name in RUN_FIGURES if figure_runs(name, RUNS)]
-            + [f"{RESULTS}/figures/{name}.csv" for name in RUN_TABLES if figure_runs(name, RUNS)])
+    """This scale's figures and tables of runs, where its grid has runs for them."""
+    return [f"{RESULTS}/figures/{name}.{'pdf' if TARGETS[name].kind == 'figure' else 'csv'}"
+            for name in drawn(TARGETS) if TARGETS[name].reads != "signals" and figure_runs(name, RUNS)]
 
 
 def job_resource(rule_name, key):

@@ -1,29 +1,10 @@
-# One rule per figure and table.  results/<scale>/figures/ holds this run's;
+# The figures and tables.  results/<scale>/figures/ holds this run's;
 # figures/ holds the reproduction at figures.scale (config.yaml), rendered from
 # the tables that ship with the repository (shipped/<scale>/), so it takes
-# seconds from a fresh clone.  A smoke run never writes figures/.
-
-
-rule human_figure:
-    input:
-        signals_files(),
-    output:
-        pdf=f"{RESULTS}/figures/{{name}}.pdf",
-        png=f"{RESULTS}/figures/{{name}}.png",
-    wildcard_constraints:
-        name="fig2|fig4",
-    params:
-        signals=signals_arguments,
-        scale=SCALE,
-    resources:
-        **job_resources("figures"),
-    log:
-        f"{RESULTS}/logs/figures/{{name}}.log",
-    conda:
-        "../envs/steerbench.yaml"
-    shell:
-        "steerbench figure {wildcards.name} --signals {params.signals} --out {output.pdf} "
-        "--scale {params.scale} > {log} 2>&1"
+# seconds from a fresh clone.  A smoke run never writes figures/.  Table 1 and
+# the candidates' table come out of fitting the gates (rule fit_humans at a
+# scale; the rule below for the reproduction); every other target is drawn by
+# the `figure` or `table` rule from its entry in the registry.
 
 
 rule table1_reproduction:
@@ -49,108 +30,48 @@ rule table1_reproduction:
         "--out-table {output.table} --out-candidates {output.candidates} --scale {params.scale} > {log} 2>&1"
 
 
-rule human_figure_reproduction:
+# One rule per kind renders any registered target (src/steerbench/plots/registry.py) into either root:
+# "" (figures/, the reproduction) or results/<scale>/ (this scale's own results).
+rule figure:
     input:
-        reproduction_signal_files,
+        target_inputs,
     output:
-        pdf="figures/{name}.pdf",
-        png="figures/{name}.png",
+        pdf="{root}figures/{name}.pdf",
+        png="{root}figures/{name}.png",
+        page="{root}figures/{name}.md",
     wildcard_constraints:
-        name="fig2|fig4",
+        root=f"(results/{SCALE}/)?",
+        name="|".join(drawn(FIGURES)),
     params:
-        signals=reproduction_signal_arguments,
-        scale=REPRO,
+        sources=target_arguments,
+        scale=target_scale,
     resources:
         **job_resources("figures"),
     log:
-        f"results/{REPRO}/logs/figures/{{name}}_reproduction.log",
+        "{root}logs/figures/{name}.log",
     conda:
         "../envs/steerbench.yaml"
     shell:
-        "steerbench figure {wildcards.name} --signals {params.signals} --out {output.pdf} "
-        "--scale {params.scale} > {log} 2>&1"
+        "steerbench figure {wildcards.name} {params.sources} --out {output.pdf} --scale {params.scale} > {log} 2>&1"
 
 
-rule runs_figure:
+rule table:
     input:
-        runs_figure_metrics,
+        target_inputs,
     output:
-        pdf=f"{RESULTS}/figures/{{name}}.pdf",
-        png=f"{RESULTS}/figures/{{name}}.png",
-        table=f"{RESULTS}/figures/{{name}}.md",
+        table="{root}figures/{name}.csv",
+        page="{root}figures/{name}.md",
     wildcard_constraints:
-        name="|".join(RUN_FIGURES),
+        root=f"(results/{SCALE}/)?",
+        name="|".join(drawn(TABLES)),
     params:
-        scale=SCALE,
+        sources=target_arguments,
+        scale=target_scale,
     resources:
         **job_resources("figures"),
     log:
-        f"{RESULTS}/logs/figures/{{name}}.log",
+        "{root}logs/figures/{name}.log",
     conda:
         "../envs/steerbench.yaml"
     shell:
-        "steerbench plot-runs {wildcards.name} --runs {input} --out {output.pdf} --scale {params.scale} > {log} 2>&1"
-
-
-rule runs_figure_reproduction:
-    input:
-        reproduction_runs_metrics,
-    output:
-        pdf="figures/{name}.pdf",
-        png="figures/{name}.png",
-        table="figures/{name}.md",
-    wildcard_constraints:
-        name="|".join(RUN_FIGURES),
-    params:
-        scale=REPRO,
-        panels=reproduction_runs_panels,
-    resources:
-        **job_resources("figures"),
-    log:
-        f"results/{REPRO}/logs/figures/{{name}}_reproduction.log",
-    conda:
-        "../envs/steerbench.yaml"
-    shell:
-        "steerbench plot-runs {wildcards.name} --runs {input} --out {output.pdf} --scale {params.scale} "
-        "{params.panels} > {log} 2>&1"
-
-
-rule headline:
-    input:
-        runs_figure_metrics,
-    output:
-        table=f"{RESULTS}/figures/{{name}}.csv",
-        page=f"{RESULTS}/figures/{{name}}.md",
-    wildcard_constraints:
-        name="|".join(RUN_TABLES),
-    params:
-        scale=SCALE,
-    resources:
-        **job_resources("figures"),
-    log:
-        f"{RESULTS}/logs/figures/{{name}}.log",
-    conda:
-        "../envs/steerbench.yaml"
-    shell:
-        "steerbench headline --runs {input} --out {output.table} --scale {params.scale} > {log} 2>&1"
-
-
-rule headline_reproduction:
-    input:
-        reproduction_runs_metrics,
-    output:
-        table="figures/{name}.csv",
-        page="figures/{name}.md",
-    wildcard_constraints:
-        name="|".join(RUN_TABLES),
-    params:
-        scale=REPRO,
-    resources:
-        **job_resources("figures"),
-    log:
-        f"results/{REPRO}/logs/figures/{{name}}_reproduction.log",
-    conda:
-        "../envs/steerbench.yaml"
-    shell:
-        "steerbench headline --runs {input} --out {output.table} --scale {params.scale} > {log} 2>&1"
-
+        "steerbench figure {wildcards.name} {params.sources} --out {output.table} --scale {params.scale} > {log} 2>&1"

@@ -1,4 +1,4 @@
-"""The learning algorithms, one module each, registered by their DESIGN.md names (``ALGORITHMS``).
+"""The learning algorithms, one module each, registered by their names (docs/architecture.md) (``ALGORITHMS``).
 
 Importing this package registers them all; ``make_algorithm(name, spec,
 settings)`` builds one.  See :mod:`.base` for what an algorithm implements.

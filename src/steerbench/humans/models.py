@@ -1,4 +1,4 @@
-"""Simulated human models by their DESIGN.md names, built from what fitting wrote.
+"""Simulated human models by their names (docs/architecture.md), built from what fitting wrote.
 
 The runs of the learning algorithms take their humans from here, so the fitted
 parameters and takeover lengths reach them through the DAG

@@ -22,9 +22,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..data.signals_table import SIGNALS  # the names live with the table's reader
 from ..experts.bundle import common_random_value
-
-SIGNALS: tuple[str, ...] = ("v_star", "q_expert", "q_policy", "q_human", "action_diff")
 
 
 class SignalFunction:

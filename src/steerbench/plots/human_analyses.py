@@ -22,34 +22,12 @@ import seaborn as sns
 
 from ..analysis.progress import segment_progress
 from ..data.interventions import EPISODE_KEY, runs_of_true
-from ..humans.signals import SIGNALS
+from ..data.signals_table import read_signals
 from .common import footnote, save_figure
 from ..errors import InputError
 
 TASK_ORDER = ("lift", "can", "square")
 FIG4_PREFERRED = ("can", "square")
-
-
-SIGNAL_TABLE_COLUMNS = (*EPISODE_KEY, "t", "intervening", "learner_step", "episode_success", "source", *SIGNALS, "discount")
-
-
-def read_signals(paths: dict[str, str | Path]) -> pd.DataFrame:
-    """Signals tables (``steerbench human-signals``), checked for every column the fit and the figures read."""
-    frames = []
-    for task, path in paths.items():
-        if not Path(path).is_file():
-            raise InputError(f"{path}: no such signals table")
-        try:
-            table = pd.read_parquet(path)
-        except Exception as error:  # pyarrow raises many types for a file that is not Parquet
-            raise InputError(f"{path}: not readable as Parquet ({error})") from None
-        for column in SIGNAL_TABLE_COLUMNS:
-            if column not in table.columns:
-                raise InputError(f"{path}: missing column {column!r}; expected a signals table (steerbench human-signals)")
-        if set(table["task"]) != {task}:
-            raise InputError(f"{path}: expected rows of task {task!r}, found {sorted(set(table['task']))}")
-        frames.append(table)
-    return pd.concat(frames, ignore_index=True)
 
 
 def provenance(signals: pd.DataFrame) -> str:
@@ -127,3 +105,43 @@ def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: 
     footnote(fig, f"scale: {scale}; data: {provenance(signals)}; V* from {experts}")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     return save_figure(fig, out_stem)
+
+
+def experts_note(signals: pd.DataFrame) -> str:
+    """Which expert gave each task's V* and Q* (the signals tables record it)."""
+    if "expert" not in signals:
+        return "unknown experts"
+    return "; ".join(f"{task}: {rows['expert'].iloc[0]}" for task, rows in signals.groupby("task", sort=False))
+
+
+def _render(plot, target, sources, out_stem: Path, scale: str) -> list[Path]:
+    from ..fileio import atomic_write_text
+
+    signals = read_signals(sources.signals)
+    note = experts_note(signals)
+    written = plot(signals, out_stem, scale, note)
+    markdown = out_stem.with_suffix(".md")
+    atomic_write_text(markdown, f"# {target.title}\n\n{target.shows}.\n\n{_numbers(target.name, signals)}"
+                                f"scale: {scale}; data: {provenance(signals)}; V* from {note}\n")
+    return [*written, markdown]
+
+
+def _numbers(name: str, signals: pd.DataFrame) -> str:
+    """The numbers behind a signals figure, as Markdown (Fig. 2: progress per task)."""
+    if name != "fig2":
+        return ""
+    segments = segment_progress(signals)
+    lines = ["| task | takeovers | median progress | mean progress |", "|---|---|---|---|"]
+    for task, rows in segments.groupby("task", sort=False):
+        lines.append(f"| {task} | {len(rows)} | {rows['progress'].median():.3f} | {rows['progress'].mean():.3f} |")
+    lines.append(f"| all | {len(segments)} | {segments['progress'].median():.3f} | {segments['progress'].mean():.3f} |")
+    return "\n".join(lines) + "\n\n"
+
+
+def render_fig2(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    return _render(plot_fig2, target, sources, out_stem, scale)
+
+
+def render_fig4(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    return _render(plot_fig4, target, sources, out_stem, scale)
+

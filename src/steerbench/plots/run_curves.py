@@ -1,7 +1,7 @@
 """Learning curves of the runs (Fig. 5 and its kin): success against env steps, one panel per task.
 
 Reads only the runs' ``metrics.csv`` files; which run each is comes from its
-path, ``.../runs/<task>/<algorithm>/<human>/seed<n>/metrics.csv`` (DESIGN.md,
+path, ``.../runs/<task>/<algorithm>/<human>/seed<n>/metrics.csv`` (docs/architecture.md,
 "Names").  Each algorithm is drawn as the mean over seeds with a 95 %
 Student-t band (:func:`steerbench.analysis.statistics.mean_interval`, its
 simulated coverage at the figure's seed count in the caption), in a colour
@@ -95,28 +95,31 @@ def episodes_per_point(metrics: pd.DataFrame) -> int | None:
     return int(known[0]) if len(known) == 1 and metrics["eval_episodes"].notna().all() else None
 
 
-def curve_summary(metrics: pd.DataFrame, value: str = "success_rate") -> pd.DataFrame:
-    """Mean and 95 % Student-t interval over seeds per (task, algorithm, env_step)."""
+def curve_summary(metrics: pd.DataFrame, value: str = "success_rate", x: str = "env_step") -> pd.DataFrame:
+    """Mean and 95 % Student-t interval over seeds per (task, algorithm, env_step); ``x``: the mean of that column."""
     rows = []
     episodes = episodes_per_point(metrics) if value == "success_rate" else None
     bounds = (0.0, 1.0) if value == "success_rate" else None
     for (task, algorithm, step), group in metrics.groupby(["task", "algorithm", "env_step"], sort=True):
         mean, low, high = mean_interval(group[value].to_numpy(), episodes=episodes, bounds=bounds)
-        rows.append({"task": task, "algorithm": algorithm, "env_step": step, "mean": mean, "low": low,
-                     "high": high, "seeds": len(group)})
+        rows.append({"task": task, "algorithm": algorithm, "env_step": step, "x": float(group[x].mean()),
+                     "mean": mean, "low": low, "high": high, "seeds": len(group)})
     return pd.DataFrame(rows)
 
 
 def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, caption: str,
                     value: str = "success_rate", ylabel: str = "success rate", tasks=(),
-                    missing=()) -> list[Path]:
+                    missing=(), x: str = "env_step", xlabel: str = "environment steps") -> list[Path]:
     """:func:`draw_run_curves`, saved as ``<out_stem>.pdf`` and ``.png``."""
-    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel, tasks, missing), out_stem)
+    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel, tasks, missing, x, xlabel),
+                       out_stem)
 
 
 def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
-                    value: str = "success_rate", ylabel: str = "success rate", tasks=(), missing=()):
-    """One panel per task: ``value`` against env steps for each of ``algorithms`` present; the figure.
+                    value: str = "success_rate", ylabel: str = "success rate", tasks=(), missing=(),
+                    x: str = "env_step", xlabel: str = "environment steps"):
+    """One panel per task: ``value`` against env steps (or the mean over seeds of column ``x`` at each
+    evaluation, Fig. 14's cumulative interventions) for each of ``algorithms`` present; the figure.
 
     ``tasks`` are the panels the figure should have (default: the tasks of ``metrics``); a panel
     whose runs are all in ``missing`` (runs not computed or shipped yet, :func:`parse_run_name`)
@@ -127,7 +130,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
         raise InputError(f"{title}: none of the runs is of {list(algorithms)}")
     present = set(metrics["task"]) | set(tasks)
     tasks = [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
-    summary = curve_summary(metrics, value)
+    summary = curve_summary(metrics, value, x)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 1.0, 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
         if task not in set(metrics["task"]):
@@ -140,10 +143,10 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
             if curve.empty:
                 continue
             label, colour = ALGORITHM_STYLE.get(algorithm, (algorithm, None))
-            ax.plot(curve["env_step"], curve["mean"], color=colour, label=label, linewidth=1.6)
-            ax.fill_between(curve["env_step"], curve["low"], curve["high"], color=colour, alpha=0.18, linewidth=0)
+            ax.plot(curve["x"], curve["mean"], color=colour, label=label, linewidth=1.6)
+            ax.fill_between(curve["x"], curve["low"], curve["high"], color=colour, alpha=0.18, linewidth=0)
         ax.set_title(task.capitalize())
-        ax.set_xlabel("environment steps")
+        ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
         if value == "success_rate":
             ax.set_ylim(-0.03, 1.03)
@@ -201,3 +204,57 @@ def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
                     f"onset step, PVP's TD was unmasked at takeover starts, IWR/SIRIUS imitated failed episodes); "
                     f"the three-task grid replaces them.")
     return caption
+
+
+def render_run_curves(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    """A runs figure of the registry (fig5, fig7, fig10): the curves, and a Markdown page with the comparison."""
+    from ..analysis.runs import comparison, comparison_markdown
+    from ..fileio import atomic_write_text
+
+    metrics = read_run_metrics(sources.runs)
+    metrics = metrics[metrics["human"] == target.human]
+    missing = [parse_run_name(name) for name in sources.missing]
+    options = target.options
+    caption = " ".join(filter(None, [runs_caption(metrics, scale), options.get("note"), missing_runs_text(missing)]))
+    written = plot_run_curves(metrics, out_stem, target.algorithms, target.title, caption,
+                              value=options.get("value", "success_rate"), ylabel=options.get("ylabel", "success rate"),
+                              tasks=sources.tasks, missing=missing, x=options.get("x", "env_step"),
+                              xlabel=options.get("xlabel", "environment steps"))
+    shown = metrics[metrics["algorithm"].isin(target.algorithms)]
+    order = {name: i for i, name in enumerate(target.algorithms)}
+    table = comparison(shown.sort_values("algorithm", key=lambda names: names.map(order), kind="stable"))
+    markdown = out_stem.with_suffix(".md")
+    atomic_write_text(markdown, comparison_markdown(table, algorithm_labels(), caption))
+    return [*written, markdown]
+
+
+def algorithm_labels() -> dict[str, str]:
+    return {name: label for name, (label, _) in ALGORITHM_STYLE.items()}
+
+
+def render_headline(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    """The headline table of the registry: STEER's success improvement and the effort ratio (analysis/headline.py)."""
+    from ..analysis.headline import effort_ratios, headline_markdown, success_improvements
+    from ..fileio import atomic_write_text
+
+    metrics = read_run_metrics(sources.runs)
+    metrics = metrics[metrics["human"] == target.human]
+    share = float(target.options["threshold_share"])
+    pi_star = metrics.groupby("task")["pi_star_success"].first()
+    unknown = sorted(pi_star[pi_star.isna()].index)
+    if unknown:
+        raise InputError(f"run.json of the {unknown} runs: experts.pi_star_test_success is missing; "
+                         f"the effort threshold is a share of it")
+    thresholds = {task: share * float(value) for task, value in pi_star.items()}
+    order = list(ALGORITHM_STYLE)
+    improvements = success_improvements(metrics, order=order)
+    efforts = effort_ratios(metrics, thresholds, order=order)
+    table = out_stem.with_suffix(".csv")
+    tidy = pd.concat([improvements.assign(claim="success"), efforts.assign(claim="effort")], ignore_index=True)
+    atomic_write_text(table, tidy.to_csv(index=False))
+    missing = missing_runs_text([parse_run_name(name) for name in sources.missing])
+    caption = " ".join(filter(None, [runs_caption(metrics, scale), missing]))
+    markdown = out_stem.with_suffix(".md")
+    atomic_write_text(markdown, headline_markdown(improvements, efforts, algorithm_labels(), share, caption))
+    return [table, markdown]
+

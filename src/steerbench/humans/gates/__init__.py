@@ -1,4 +1,4 @@
-"""The gating models g, registered by their DESIGN.md names; import this package to fill :data:`GATES`.
+"""The gating models g, registered by their names (docs/architecture.md); import this package to fill :data:`GATES`.
 
 Adding a gate is one module here: a frozen dataclass of its parameters,
 decorated with ``@register("<name>")``, with ``condition`` and ``probability``

@@ -32,7 +32,7 @@ GATES: dict[str, type["Gate"]] = {}
 
 
 def register(name: str):
-    """Class decorator: file the gate under its DESIGN.md name."""
+    """Class decorator: file the gate under its name (docs/architecture.md, "Names")."""
 
     def add(cls):
         if name in GATES:

@@ -1,0 +1,115 @@
+"""The one list of the paper's tables and figures: what each reads, what draws it, what it shows.
+
+A target's name (``fig5``) is its file name under ``figures/`` (the shipped
+reproduction) and ``results/<scale>/figures/`` (a scale's own results).  Its
+entry says what it reads (``signals``: the intervention data's per-step
+signals tables, one per task; ``runs``: the learning runs' ``metrics.csv``;
+``takeover_points``: their ``takeover_points.csv``), which
+runs it shows (algorithms and human model), and the function that draws it
+(``module:function``, imported only when it renders, so that the Snakefile
+reads this list without importing matplotlib).  Two hops from a target's name
+to its code: this entry, then its ``draw`` function.
+
+Every draw function has the signature ``draw(target, sources, out_stem,
+scale) -> list[Path]`` and writes ``<out_stem>.pdf``, ``.png`` and ``.md`` (a
+figure: the Markdown has the numbers behind it and its caption) or
+``<out_stem>.csv`` and ``.md`` (a table).  ``table1`` and ``human_candidates``
+come out of fitting the gates (``steerbench fit-humans``, which also writes
+``fitted.json``), so they are listed here but drawn by that job.
+
+No plotting or JAX imports here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+FIG5_ALGORITHMS = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
+FIG10_ALGORITHMS = ("steer", "pvp", "sirius", "iwr")
+ALL_ALGORITHMS = FIG5_ALGORITHMS + ("pvp", "iwr", "sirius")
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    kind: str  # "figure" (pdf, png, md) or "table" (csv, md)
+    reads: str  # "signals", "runs" (their metrics.csv) or "takeover_points" (their takeover_points.csv)
+    draw: str  # "module:function" under steerbench, or "fit-humans" for the fit's own tables
+    title: str
+    shows: str  # what the paper's figure or table shows, for the caption and the docs
+    algorithms: tuple[str, ...] = ()  # the runs shown (reads == "runs")
+    human: str | None = None  # the human model of the runs shown
+    options: dict = field(default_factory=dict)  # passed to the draw function (value column, axis label, ...)
+
+    def render(self, sources: "Sources", out_stem: str | Path, scale: str) -> list[Path]:
+        """Draw this target from ``sources`` into ``out_stem``.* (imports its module now)."""
+        if self.draw == "fit-humans":
+            raise ValueError(f"{self.name} is written by `steerbench fit-humans` (it comes out of the fit)")
+        module, _, function = self.draw.partition(":")
+        return getattr(importlib.import_module(f"steerbench.{module}"), function)(self, sources, Path(out_stem), scale)
+
+
+@dataclass(frozen=True)
+class Sources:
+    """What a target is drawn from: signals tables per task, runs' metrics.csv files, the panels expected."""
+
+    signals: dict = field(default_factory=dict)  # task -> signals table path
+    runs: tuple = ()  # files of run folders (.../runs/<task>/<algorithm>/<human>/seed<n>/metrics.csv, ...)
+    tasks: tuple = ()  # the panels a runs figure should have, whether or not their runs exist yet
+    missing: tuple = ()  # runs of the grid not computed or shipped yet, as task/algorithm/human/seed<n>
+
+
+_TARGETS = (
+    Target("table1", "table", "signals", "fit-humans", "Gating models against the intervention data (Table 1)",
+           "precision, recall and F1 of predicting takeover onsets, per gating model, leave-one-task-out"),
+    Target("human_candidates", "table", "signals", "fit-humans", "Stagnation candidates against the reference rate",
+           "onsets per 100 decision steps per learner stage, reference against each stagnation parametrisation"),
+    Target("fig2", "figure", "signals", "plots.human_analyses:render_fig2", "Progress over takeovers (Fig. 2)",
+           "the distribution of progress toward the goal made during each takeover, under V*"),
+    Target("fig4", "figure", "signals", "plots.human_analyses:render_fig4", "V* along episodes (Fig. 4)",
+           "V*(s_t) along example episodes of Can and Square, takeovers shaded"),
+    Target("fig5", "figure", "runs", "plots.run_curves:render_run_curves",
+           "Success rate against environment steps, simulated humans (Fig. 5)",
+           "success of the policy alone against env steps, STEER against the four baselines",
+           FIG5_ALGORITHMS, "stagnation"),
+    Target("fig7", "figure", "runs", "plots.run_curves:render_run_curves",
+           "Cumulative intervention steps against environment steps, simulated humans (Fig. 7)",
+           "the human's cumulative intervention steps against env steps, Fig. 5's runs",
+           FIG5_ALGORITHMS, "stagnation",
+           {"value": "intervention_steps", "ylabel": "cumulative intervention steps",
+            "note": "The paper's Fig. 7 counts real people's intervention steps; these are the simulated human's."}),
+    Target("fig3", "figure", "takeover_points", "plots.takeover_values:render_fig3",
+           "The converged learner's action against the human's at takeover states (Fig. 3)",
+           "Q(s, a_final) - Q(s, a_h) at the takeover onsets, under the run's final critic and under Q*",
+           ALL_ALGORITHMS, "stagnation"),
+    Target("fig14", "figure", "runs", "plots.run_curves:render_run_curves",
+           "Success rate against cumulative intervention steps, simulated humans (Fig. 14)",
+           "success of the policy alone against the human effort spent so far, Fig. 5's runs",
+           FIG5_ALGORITHMS, "stagnation",
+           {"x": "intervention_steps", "xlabel": "cumulative intervention steps (mean over seeds)"}),
+    Target("fig15", "figure", "takeover_points", "plots.takeover_values:render_fig15",
+           "How good the human's corrective actions are over training (Fig. 15)",
+           "Q*(s, a_h) / Q*(s, pi*(s)) at the takeover onsets against env steps, under the expert's critic",
+           ALL_ALGORITHMS, "stagnation"),
+    Target("fig10", "figure", "runs", "plots.run_curves:render_run_curves",
+           "STEER beside PVP, SIRIUS and IWR, simulated humans (Fig. 10)",
+           "success against env steps of STEER and the additional baselines",
+           FIG10_ALGORITHMS, "stagnation"),
+    Target("headline", "table", "runs", "plots.run_curves:render_headline",
+           "STEER's improvement in final success and the human effort to a success threshold",
+           "the paper's two claims: about 52 % higher final success, about half the intervention effort",
+           ALL_ALGORITHMS, "stagnation", {"threshold_share": 0.5}),
+)
+
+TARGETS: dict[str, Target] = {target.name: target for target in _TARGETS}
+FIGURES = tuple(name for name, t in TARGETS.items() if t.kind == "figure")
+TABLES = tuple(name for name, t in TARGETS.items() if t.kind == "table")
+RENDERED = tuple(name for name, t in TARGETS.items() if t.draw != "fit-humans")  # what `steerbench figure` draws
+
+
+def target(name: str) -> Target:
+    if name not in TARGETS:
+        raise KeyError(f"{name!r} is not a registered figure or table; registered: {sorted(TARGETS)}")
+    return TARGETS[name]

@@ -1,0 +1,101 @@
+"""Figs. 3, 14 and 15 from the runs' small tables: the right numbers in the right panels."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from steerbench.errors import InputError
+from steerbench.plots.registry import Sources, target
+from steerbench.plots.takeover_values import final_advantages, ratio_over_training, read_takeover_points
+
+
+def write_run(root, task, algorithm, seed, ratio, advantage, with_critic=True, steps=1000):
+    """A run folder with metrics.csv, run.json and takeover_points.csv (ten onsets spread over the budget)."""
+    folder = root / "runs" / task / algorithm / "stagnation" / f"seed{seed}"
+    folder.mkdir(parents=True)
+    onsets = np.arange(10) * steps // 10
+    star = np.full(10, 0.5)
+    pd.DataFrame({"episode": np.arange(10), "t": 3, "env_step": onsets, "q_star_human": ratio * star,
+                  "q_star_pi_star": star, "q_star_final": ratio * star + advantage,
+                  "q_final_final": advantage if with_critic else np.nan, "q_final_human": 0.0 if with_critic else np.nan,
+                  "final_action_0": 0.1}).to_csv(folder / "takeover_points.csv", index=False)
+    pd.DataFrame({"env_step": [0, steps // 2, steps], "success_rate": [0.0, 0.3, 0.6], "interventions": [0, 5, 9],
+                  "intervention_steps": [0, 40, 70]}).to_csv(folder / "metrics.csv", index=False)
+    (folder / "run.json").write_text(json.dumps({"env_steps": steps, "settings": {"runs": {"eval_episodes": 20}},
+                                                 "protocol": 2}))
+    return folder
+
+
+@pytest.fixture
+def runs(tmp_path):
+    folders = [write_run(tmp_path, "lift", "steer", s, ratio=0.8, advantage=0.1) for s in range(2)]
+    folders += [write_run(tmp_path, "lift", "hg_dagger", s, ratio=0.6, advantage=-0.05, with_critic=False)
+                for s in range(2)]
+    return folders
+
+
+def test_the_ratio_over_training_is_the_mean_per_tenth_of_the_budget(runs):
+    points = read_takeover_points([f / "takeover_points.csv" for f in runs])
+    summary = ratio_over_training(points, budget=1000)
+    steer = summary[summary["algorithm"] == "steer"]
+    assert list(steer["bin"]) == list(range(10)) and steer["mean"].tolist() == pytest.approx([0.8] * 10)
+    assert steer["env_step"].tolist() == pytest.approx([50 + 100 * i for i in range(10)])
+    assert set(steer["seeds"]) == {2}
+
+
+def test_the_final_advantage_has_the_own_critic_only_for_learners_with_one(runs):
+    points = read_takeover_points([f / "takeover_points.csv" for f in runs])
+    advantages = final_advantages(points)
+    own = advantages[advantages["critic"] == "run's final critic"]
+    assert set(own["algorithm"]) == {"steer"} and own["advantage"].tolist() == pytest.approx([0.1] * 20)
+    star = advantages[advantages["critic"] == "expert's critic Q*"].groupby("algorithm")["advantage"].mean()
+    assert star["steer"] == pytest.approx(0.1) and star["hg_dagger"] == pytest.approx(-0.05)
+
+
+@pytest.mark.parametrize("name", ["fig3", "fig15"])
+def test_the_takeover_figures_render_with_a_page_of_their_numbers(name, runs, tmp_path):
+    sources = Sources(runs=tuple(str(f / "takeover_points.csv") for f in runs), tasks=("lift", "can"),
+                      missing=("can/steer/stagnation/seed0",))
+    written = target(name).render(sources, tmp_path / name, "test")
+    assert [p.suffix for p in written] == [".pdf", ".png", ".md"]
+    page = (tmp_path / f"{name}.md").read_text()
+    assert "scale: test" in page and "Runs not yet shipped (1): can: STEER seed 0." in page
+    if name == "fig3":
+        assert "| lift | run's final critic | STEER | 20 | +0.100 |" in page
+        assert "HG-DAgger" in page and "| lift | run's final critic | HG-DAgger" not in page
+    else:
+        assert "| lift | STEER | 1 | 50 | 0.800 |" in page
+
+
+def test_fig14_puts_success_against_the_mean_cumulative_intervention_steps(runs, tmp_path):
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in runs), tasks=("lift",))
+    target("fig14").render(sources, tmp_path / "fig14", "test")
+    from steerbench.plots.run_curves import draw_run_curves, read_run_metrics
+
+    fig = draw_run_curves(read_run_metrics(sources.runs), ["steer"], "t", "c", x="intervention_steps",
+                          xlabel="cumulative intervention steps")
+    line = fig.axes[0].get_lines()[0]
+    assert list(line.get_xdata()) == [0, 40, 70] and list(line.get_ydata()) == pytest.approx([0.0, 0.3, 0.6])
+
+
+def test_a_file_outside_the_run_layout_is_refused(tmp_path):
+    (tmp_path / "points.csv").write_text("env_step\n0\n")
+    with pytest.raises(InputError, match="not a run's takeover_points.csv"):
+        read_takeover_points([tmp_path / "points.csv"])
+
+
+def test_drawing_any_registered_target_imports_no_jax():
+    import subprocess
+    import sys
+
+    from steerbench.plots.registry import TARGETS
+
+    modules = sorted({f"steerbench.{t.draw.partition(':')[0]}" for t in TARGETS.values() if t.draw != "fit-humans"})
+    code = ("import sys, importlib\n" + "".join(f"importlib.import_module({m!r})\n" for m in modules)
+            + "print(sorted(m for m in ('jax', 'flax', 'robosuite', 'mujoco') if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]", result.stdout
