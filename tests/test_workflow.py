@@ -160,6 +160,7 @@ def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
         "humans": {"tasks": ["lift"], "recompute_data": True,
                    "panel": {"participants": 2, "stages": 2, "episodes_per_stage": 1, "max_steps": 80},
                    "fit": {"grids": {"stagnation": {"k": [3, 9], "delta": [-0.1, 0.0]}}}},
+        "runs": {"grid": [{"tasks": ["lift"], "algorithms": ["steer"], "humans": ["stagnation"], "seeds": [0]}]},
     }}}))
     targets = [f"results/lite/figures/{name}" for name in ("table1.csv", "fig2.pdf", "fig4.pdf")]
     result = snakemake(workdir, "--cores", "2", *targets, "--config", "scale=lite", "--configfile", tiny)
@@ -194,7 +195,7 @@ def test_the_reproduction_renders_from_the_shipped_subset_and_names_the_missing_
     result = snakemake(workdir, "--cores", "1", "figures/fig5.pdf")
     assert result.returncode == 0, result.stdout + result.stderr
     markdown = (workdir / "figures/fig5.md").read_text()
-    assert "Runs not yet shipped (3): lift: STEER seed 0,1,2." in markdown
+    assert "lift: STEER seed 0,1,2,3,4; STEER w/o decay seed 3,4;" in markdown  # the grid's Lift has 5 seeds
     assert "| STEER |" not in markdown and "| HIL |" in markdown
 
 
@@ -202,7 +203,7 @@ def test_a_reproduction_with_no_shipped_run_says_how_to_recompute_it(workdir):
     shutil.rmtree(workdir / "shipped/lite/runs")
     result = snakemake(workdir, "-n", "figures/fig5.pdf")
     assert result.returncode != 0
-    assert "none of its runs is shipped under shipped/lite/runs/" in result.stdout + result.stderr
+    assert "none of its runs' metrics.csv is shipped under shipped/lite/runs/" in result.stdout + result.stderr
     assert "--config scale=lite" in result.stdout + result.stderr
 
 
