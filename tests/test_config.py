@@ -50,7 +50,7 @@ def test_shipped_config_is_valid(config):
         (lambda c: c["experts"]["total_steps"].update(stack=10), "stack"),
         (lambda c: c["scales"]["smoke"]["experts"].update(sac={"ensemble": 3}), "ensemble"),
         (lambda c: c["humans"]["data"].update(source="survey"), "survey"),
-        (lambda c: c["humans"]["gates"]["stagnation"].update(k=0), "k"),
+        (lambda c: c["humans"].update(gates=[]), "gates"),  # values inside a gate's block: tests/test_registries.py
         (lambda c: c["humans"]["panel"].update(operator="scripted"), "scripted"),
         (lambda c: c["humans"]["fit"].update(onset_tolerance=-1), "onset_tolerance"),
         (lambda c: c["scales"]["lite"].update(humans={"panels": 3}), "panels"),

@@ -22,7 +22,7 @@ def test_the_shipped_config_passes_at_every_scale(scale):
 def test_a_bad_value_deep_in_an_algorithm_block_is_named_before_any_job():
     bad = deep_merge(CONFIG, {"algorithms": {"steer": {"decay": 2.0}}})
     with pytest.raises(ConfigError, match=r"algorithms\.steer\.decay: expected epsilon in \[0, 1\), "
-                                          r"got 2\.0  \[run lift/steer"):
+                                          r"got 2\.0  \[algorithms, run lift/steer"):
         check_every_job(resolve_scale(bad, "lite"), "config (scale lite)")
 
 
@@ -33,7 +33,7 @@ def test_every_bad_setting_is_listed_at_once():
         check_every_job(resolve_scale(bad, "smoke"), "config (scale smoke)")
     message = str(raised.value)
     assert message.startswith("config (scale smoke): ") and "so no job was started" in message
-    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [run lift/steer]" in message
+    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [algorithms, run lift/steer]" in message
     assert "runs.rate_window: expected a positive integer, got 0  [run lift/steer, run lift/steer_no_decay, " in message
     assert "humans.fit.segment_quantile" in message
 

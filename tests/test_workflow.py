@@ -240,6 +240,6 @@ def test_a_bad_setting_stops_the_dag_before_any_job_touches_its_outputs(workdir)
     result = snakemake(workdir, "--cores", "1", "--forcerun", "run", "--configfile", bad, "--config", "scale=lite",
                        "--", "results/lite/runs/lift/steer/stagnation/seed0/metrics.csv")
     assert result.returncode != 0
-    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [run lift/steer" in result.stderr + result.stdout
+    assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [algorithms, run lift/steer" in result.stderr + result.stdout
     assert "so no job was started" in result.stderr + result.stdout
     assert (done / "metrics.csv").read_text() == "env_step,success_rate\n0,0.5\n"

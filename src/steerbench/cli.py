@@ -457,7 +457,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     run.json, takeovers.parquet, takeover_points.csv and final.msgpack there when complete.
     """
     from .analysis.takeover_points import takeover_points
-    from .algorithms import LearnerSpec, make_algorithm
+    from .algorithms import ALGORITHMS, LearnerSpec, make_algorithm
     from .config import run_settings_for, to_jsonable
     from .data.demos import load_demos
     from .envs.tasks import ManipulationEnv
@@ -490,6 +490,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     star, human_policy = bundle.selection["pi_star"], bundle.selection["pi_h"]
     record = {
         "task": args.task, "algorithm": args.algorithm, "human": args.human, "scale": args.scale_label,
+        "algorithm_style": {"label": ALGORITHMS[args.algorithm].label, "colour": ALGORITHMS[args.algorithm].colour},
         "settings": {**settings, "algorithm_config": to_jsonable(algorithm.config), "seed": args.seed},
         "human_model": {"source": source, "parameters": human_config.parameters, "fitted": args.fitted,
                         "gate": to_jsonable(getattr(supervisor, "gate", None))},

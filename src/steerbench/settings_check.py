@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from .config import (ConfigError, dataclass_from_mapping, demo_block_for_task, env_block_for_task,
+from .config import (ConfigError, algorithm_block_for_task, dataclass_from_mapping, demo_block_for_task, env_block_for_task,
                      expert_block_for_task, run_grid, run_settings_for)
 from .errors import InputError
 
@@ -91,10 +91,28 @@ def _collect(problems: list[str], build: Callable[[], Any]) -> Any:
     return None
 
 
-def _check_human(name: str) -> None:
-    from .humans.models import HUMAN_MODELS
+def _check_algorithm_blocks(resolved: dict) -> None:
+    """Every block under ``algorithms:`` names a registered algorithm and types as its config on every task."""
+    from .algorithms import ALGORITHMS, algorithm_config
 
-    known = [*HUMAN_MODELS, "perfect_expert"]
+    for name in resolved.get("algorithms") or {}:
+        if name not in ALGORITHMS:
+            raise ConfigError(f"algorithms.{name}: not a registered algorithm; registered: {sorted(ALGORITHMS)}")
+        for task in resolved["tasks"]:
+            algorithm_config(name, algorithm_block_for_task(resolved, name, task))
+
+
+def _human_config(humans: dict):
+    from .humans.models import SimulatedHumanConfig
+
+    return dataclass_from_mapping(SimulatedHumanConfig, {k: humans[k] for k in ("parameters", "gates", "action_noise")
+                                                          if k in humans}, "humans")
+
+
+def _check_human(name: str) -> None:
+    from .humans.models import human_model_names
+
+    known = list(human_model_names())
     if name not in known:
         raise ConfigError(f"human model {name!r}: expected one of {known}")
 
@@ -120,7 +138,9 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
             {"env": env, "demos": demo_block_for_task(resolved, task)}))
         attempt(f"expert {task}", lambda: expert_job_from_settings(
             {"env": env, "experts": expert_block_for_task(resolved, task)}))
+    attempt("algorithms", lambda: _check_algorithm_blocks(resolved))
     humans = resolved.get("humans", {})
+    attempt("humans.gates", lambda: _human_config(humans))
     attempt("panel", lambda: dataclass_from_mapping(PanelConfig, humans.get("panel", {}), "humans.panel"))
     attempt("fit-humans", lambda: dataclass_from_mapping(FitConfig, humans.get("fit", {}), "humans.fit"))
     runs = []

@@ -203,40 +203,8 @@ $defs:
       parameters: {type: string, enum: [fitted, config]}
       gates:
         type: object
-        additionalProperties: false
-        properties:
-          stagnation: {$ref: "#/$defs/stagnation_gate"}
-          perfect_expert: {$ref: "#/$defs/stagnation_gate"}
-          q_value:
-            type: object
-            additionalProperties: false
-            properties:
-              threshold: {type: number}
-              flip: {type: number, minimum: 0, maximum: 1}
-          action_diff:
-            type: object
-            additionalProperties: false
-            properties:
-              threshold: {type: number, minimum: 0}
-              alpha: {type: number, minimum: 0, maximum: 1}
-              beta: {type: number, minimum: 0, maximum: 1}
-          random:
-            type: object
-            additionalProperties: false
-            properties:
-              rate: {type: number, minimum: 0, maximum: 1}
-          boltzmann:
-            type: object
-            additionalProperties: false
-            properties:
-              cost: {type: number}
-              temperature: {type: number, exclusiveMinimum: 0}
-          probit:
-            type: object
-            additionalProperties: false
-            properties:
-              c: {type: number}
-              sigma: {type: number, exclusiveMinimum: 0}
+        description: registered gate -> its parameters (the fields of its dataclass)
+        additionalProperties: {type: object}
       action_noise: {type: number, minimum: 0}
       panel:
         type: object
@@ -268,13 +236,15 @@ $defs:
         properties:
           device: {type: string, enum: [keyboard, spacemouse]}
           episodes: {type: integer, minimum: 1}
+  # Names of registered algorithms and human models: the registries are the one list of them
+  # (src/steerbench/algorithms/, src/steerbench/humans/); steerbench.settings_check checks every name
+  # against them, and every block's values against the typed configs, before any job starts.
   algorithm_names:
     type: string
-    enum: [steer, steer_no_decay, hil, hg_dagger, hg_dagger_no_offline, rlif, rlif_task_reward, pvp, iwr, sirius]
+    pattern: "^[a-z][a-z0-9_]*$"
   human_models:
     type: string
-    enum: [stagnation, q_value, action_diff, random, boltzmann, probit, perfect_expert,
-           stagnation_long, stagnation_recall, stagnation_table4, stagnation_rates, panel]
+    pattern: "^[a-z][a-z0-9_]*$"
   runs:
     type: object
     additionalProperties: false
@@ -310,26 +280,8 @@ $defs:
           batch_size: {type: integer, minimum: 1}
   algorithms:
     type: object
-    additionalProperties: false
-    properties:
-      steer: {type: object}
-      steer_no_decay: {type: object}
-      hil: {type: object}
-      hg_dagger: {type: object}
-      hg_dagger_no_offline: {type: object}
-      rlif: {type: object}
-      rlif_task_reward: {type: object}
-      pvp: {type: object}
-      iwr: {type: object}
-      sirius: {type: object}
-  stagnation_gate:
-    type: object
-    additionalProperties: false
-    properties:
-      k: {type: integer, minimum: 1}
-      delta: {type: number}
-      alpha: {type: number, minimum: 0, maximum: 1}
-      beta: {type: number, minimum: 0, maximum: 1}
+    description: registered algorithm -> its settings (the fields of its Config dataclass)
+    additionalProperties: {type: object}
   job_resources:
     type: object
     additionalProperties: false

@@ -101,13 +101,19 @@ class Registered:
     name: str
     cls: type
     defaults: dict  # config values that make this variant (e.g. steer_no_decay: decay 0)
+    label: str  # the name in figures' legends and tables
+    colour: str | None  # its colour in every figure (None: the next of a fallback palette)
 
 
 ALGORITHMS: dict[str, Registered] = {}
 
 
-def register(name: str, **defaults):
-    """Register the decorated class under ``name`` (several names: variants with their own defaults)."""
+def register(name: str, label: str | None = None, colour: str | None = None, **defaults):
+    """Register the decorated class under ``name`` (several names: variants with their own defaults).
+
+    ``label`` and ``colour`` are how figures show it; each run records them in its run.json, so a
+    new algorithm appears in every legend without another edit.
+    """
 
     def decorate(cls):
         if name in ALGORITHMS:
@@ -115,7 +121,7 @@ def register(name: str, **defaults):
         unknown = set(defaults) - {f.name for f in fields(cls.Config)}
         if unknown:
             raise ValueError(f"algorithm {name!r}: defaults for unknown config fields {sorted(unknown)}")
-        ALGORITHMS[name] = Registered(name, cls, dict(defaults))
+        ALGORITHMS[name] = Registered(name, cls, dict(defaults), label or name, colour)
         return cls
 
     return decorate

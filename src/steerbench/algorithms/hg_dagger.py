@@ -27,8 +27,8 @@ class HGDaggerConfig:
             raise ValueError(f"hg_dagger.updates_per_step: expected a positive integer, got {self.updates_per_step}")
 
 
-@register("hg_dagger")
-@register("hg_dagger_no_offline", with_demos=False)
+@register("hg_dagger", label="HG-DAgger", colour="#009E73")
+@register("hg_dagger_no_offline", label="HG-DAgger (no offline)", colour="#7FC9B3", with_demos=False)
 class HGDagger(BCLearner):
     Config = HGDaggerConfig
 

@@ -21,7 +21,7 @@ class HILConfig:
     interventions_to_offline: bool = True  # HIL-SERL: interventions also join the demo half of the batch
 
 
-@register("hil")
+@register("hil", label="HIL", colour="#0072B2")
 class HIL(SACLearner):
     Config = HILConfig
 

@@ -56,7 +56,7 @@ def class_masses(intervention_share: float, counts: dict[int, int], others=(DEMO
     return masses
 
 
-@register("iwr")
+@register("iwr", label="IWR", colour="#000000")
 class IWR(BCLearner):
     """Routing: corrections to the data at once; the episode's robot steps held in :attr:`episode_robot`."""
 

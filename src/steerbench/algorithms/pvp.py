@@ -70,7 +70,7 @@ class PVPAgent(SACAgent):
         return extra["td_mask"]
 
 
-@register("pvp")
+@register("pvp", label="PVP", colour="#56B4E9")
 class PVP(SACLearner):
     Config = PVPConfig
     agent_class = PVPAgent

@@ -65,8 +65,8 @@ def penalty_return_floor(penalty: float, discount: float) -> float:
     return penalty / (1.0 - discount)
 
 
-@register("rlif")
-@register("rlif_task_reward", task_reward=True)
+@register("rlif", label="RLIF", colour="#CC79A7")
+@register("rlif_task_reward", label="RLIF + task reward", colour="#E5B8D3", task_reward=True)
 class RLIF(HIL):
     Config = RLIFConfig
 

@@ -60,7 +60,7 @@ class SiriusConfig:
             raise ValueError(f"sirius.robot_samples: expected one of {list(ROBOT_SAMPLES)}, got {self.robot_samples!r}")
 
 
-@register("sirius")
+@register("sirius", label="SIRIUS", colour="#999999")
 class Sirius(IWR):
     Config = SiriusConfig
 

@@ -92,8 +92,8 @@ class InterventionPairs:
         self.size, self.cursor = n, int(state["cursor"])
 
 
-@register("steer")
-@register("steer_no_decay", decay=0.0)
+@register("steer", label="STEER", colour="#D55E00")
+@register("steer_no_decay", label="STEER w/o decay", colour="#E69F00", decay=0.0)
 class Steer(SACLearner):
     Config = SteerConfig
     agent_class = SteerAgent

@@ -31,12 +31,12 @@ import pandas as pd
 from ..analysis.onsets import OnsetCounts, OnsetIndex, expected_counts, rule_counts
 from ..data.interventions import EPISODE_KEY, takeover_segments
 from ..envs.tasks import obs_key_dims
-from .gates import GATES, Gate, make_gate
+from .gates import FITTED_GATES, GATES, Gate, make_gate
 from .signals import SIGNALS, compute_signals
 from .takeover import SegmentLengths
 from ..errors import InputError
 
-TABLE1_GATES = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")
+TABLE1_GATES = FITTED_GATES  # every registered gate that is fitted, in the registry's order
 # Table 1 of the paper (held-out human data); the paper reports no F1 and no other gates.
 PAPER_TABLE1 = {
     "stagnation": {"precision": 0.141, "recall": 0.599},

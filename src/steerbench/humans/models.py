@@ -23,6 +23,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..config import ConfigError
 from ..errors import InputError
 from .gates import GATES, make_gate
 from .panel import PanelConfig, ParticipantSupervisor, TaskView
@@ -31,8 +32,14 @@ from .takeover import SegmentLengths
 
 # The stagnation gate's candidate parametrisations (humans/candidates.py; "stagnation" itself is the gate's fit).
 STAGNATION_CANDIDATES = ("stagnation_long", "stagnation_recall", "stagnation_table4", "stagnation_rates")
-HUMAN_MODELS = tuple(sorted(GATES)) + STAGNATION_CANDIDATES + ("panel",)
-FITTED_AS = {"perfect_expert": "stagnation"}  # models whose timing is another gate's fit
+HUMAN_MODELS = tuple(sorted(GATES)) + STAGNATION_CANDIDATES + ("panel",)  # at import; see human_model_names()
+
+
+def human_model_names() -> tuple[str, ...]:
+    """Every human model a run may name: each registered gate (also one registered after import), the
+    stagnation candidates, and the synthetic panel."""
+    return tuple(sorted(GATES)) + STAGNATION_CANDIDATES + ("panel",)
+FITTED_AS = {name: gate.fitted_as for name, gate in GATES.items() if gate.fitted_as}  # timing from another's fit
 
 
 def load_fit(path: str | Path) -> dict:
@@ -79,6 +86,10 @@ class SimulatedHumanConfig:
             raise ValueError(f"humans.parameters: expected 'fitted' or 'config', got {self.parameters!r}")
         if self.action_noise < 0:
             raise ValueError(f"humans.action_noise: expected a standard deviation >= 0, got {self.action_noise}")
+        for name, params in self.gates.items():  # every block typed now, not when a run first builds its gate
+            if name not in GATES:
+                raise ConfigError(f"humans.gates.{name}: not a registered gate; registered: {sorted(GATES)}")
+            make_gate(name, params)
 
 
 def human_for_run(name: str, bundle, fit: dict, config: SimulatedHumanConfig, seed: int = 0, **panel_args):
@@ -93,8 +104,8 @@ def human_for_run(name: str, bundle, fit: dict, config: SimulatedHumanConfig, se
 def simulated_human(name: str, bundle, fit: dict, seed: int = 0, action_noise: float = 0.0, env=None,
                     panel: PanelConfig | None = None, participant: int = 0):
     """A :class:`~steerbench.runs.mixture.Supervisor` for human model ``name`` on ``bundle``'s task."""
-    if name not in HUMAN_MODELS:
-        raise InputError(f"human model {name!r}: expected one of {list(HUMAN_MODELS)}")
+    if name not in human_model_names():
+        raise InputError(f"human model {name!r}: expected one of {list(human_model_names())}")
     if name == "panel":
         if env is None:
             raise ValueError("human model 'panel' watches the scene, so it needs the environment")

@@ -26,17 +26,21 @@ from .common import footnote, save_figure
 RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
 TASK_ORDER = ("lift", "can", "square")
-ALGORITHM_STYLE = {  # name: (legend label, colour); fixed so every figure agrees
-    "steer": ("STEER", "#d62728"),
-    "steer_no_decay": ("STEER w/o decay", "#ff9896"),
-    "hil": ("HIL", "#1f77b4"),
-    "hg_dagger": ("HG-DAgger", "#2ca02c"),
-    "hg_dagger_no_offline": ("HG-DAgger (no offline)", "#98df8a"),
-    "rlif": ("RLIF", "#9467bd"),
-    "rlif_task_reward": ("RLIF + task reward", "#c5b0d5"),
-    "pvp": ("PVP", "#8c564b"),
-    "iwr": ("IWR", "#e377c2"),
-    "sirius": ("SIRIUS", "#7f7f7f"),
+# name: (legend label, colour) of the registered algorithms (algorithms/, `@register(name, label, colour)`),
+# the Okabe-Ito colour-blind-safe palette; a test keeps this mirror equal to the registry, which plotting
+# cannot import (it would load JAX).  Each run also records its algorithm's label and colour in run.json,
+# which take precedence, so an algorithm added later needs no edit here.
+ALGORITHM_STYLE = {
+    "steer": ("STEER", "#D55E00"),
+    "steer_no_decay": ("STEER w/o decay", "#E69F00"),
+    "hil": ("HIL", "#0072B2"),
+    "hg_dagger": ("HG-DAgger", "#009E73"),
+    "hg_dagger_no_offline": ("HG-DAgger (no offline)", "#7FC9B3"),
+    "rlif": ("RLIF", "#CC79A7"),
+    "rlif_task_reward": ("RLIF + task reward", "#E5B8D3"),
+    "pvp": ("PVP", "#56B4E9"),
+    "iwr": ("IWR", "#000000"),
+    "sirius": ("SIRIUS", "#999999"),
 }
 
 
@@ -55,10 +59,30 @@ def read_run_metrics(paths) -> pd.DataFrame:
         frames.append(table.assign(task=match["task"], algorithm=match["algorithm"], human=match["human"],
                                    seed=int(match["seed"]), eval_episodes=evaluation_episodes(record, path),
                                    protocol=int(record.get("protocol", 1)) if record else float("nan"),
-                                   pi_star_success=_pi_star_success(record)))
+                                   pi_star_success=_pi_star_success(record),
+                                   label=(record.get("algorithm_style") or {}).get("label") if record else None,
+                                   colour=(record.get("algorithm_style") or {}).get("colour") if record else None))
     if not frames:
         raise InputError("no runs' metrics.csv given")
     return pd.concat(frames, ignore_index=True)
+
+
+FALLBACK_COLOURS = ("#332288", "#88CCEE", "#44AA99", "#117733", "#DDCC77", "#882255", "#AA4499")  # Tol's muted
+
+
+def algorithm_styles(metrics: pd.DataFrame | None = None) -> dict[str, tuple[str, str]]:
+    """name -> (label, colour) for every algorithm of ``metrics``: what its runs recorded in run.json,
+    else the registry's mirror above, else its name and the next colour of a fallback palette."""
+    styles = dict(ALGORITHM_STYLE)
+    if metrics is not None and "label" in metrics:
+        for name, rows in metrics.groupby("algorithm", sort=False):
+            label, colour = rows["label"].dropna(), rows["colour"].dropna()
+            if len(label) and len(colour):
+                styles[name] = (str(label.iloc[0]), str(colour.iloc[0]))
+    unknown = [] if metrics is None else [a for a in dict.fromkeys(metrics["algorithm"]) if a not in styles]
+    for i, name in enumerate(unknown):
+        styles[name] = (name, FALLBACK_COLOURS[i % len(FALLBACK_COLOURS)])
+    return styles
 
 
 def _pi_star_success(record: dict) -> float:
@@ -131,6 +155,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
     present = set(metrics["task"]) | set(tasks)
     tasks = [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
     summary = curve_summary(metrics, value, x)
+    styles = algorithm_styles(metrics)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 1.0, 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
         if task not in set(metrics["task"]):
@@ -142,7 +167,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
             curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
             if curve.empty:
                 continue
-            label, colour = ALGORITHM_STYLE.get(algorithm, (algorithm, None))
+            label, colour = styles[algorithm]
             ax.plot(curve["x"], curve["mean"], color=colour, label=label, linewidth=1.6)
             ax.fill_between(curve["x"], curve["low"], curve["high"], color=colour, alpha=0.18, linewidth=0)
         ax.set_title(task.capitalize())
@@ -181,7 +206,7 @@ def missing_runs_text(missing) -> str:
         rows = table[table["task"] == task]
         per_algorithm = rows.groupby("algorithm", sort=False)["seed"].apply(
             lambda seeds: ",".join(str(s) for s in sorted(seeds)))
-        parts.append(f"{task}: " + "; ".join(f"{ALGORITHM_STYLE.get(a, (a,))[0]} seed {s}"
+        parts.append(f"{task}: " + "; ".join(f"{algorithm_styles().get(a, (a,))[0]} seed {s}"
                                              for a, s in per_algorithm.items()))
     return f"Runs not yet shipped ({len(table)}): " + " | ".join(parts) + "."
 
@@ -224,12 +249,12 @@ def render_run_curves(target, sources, out_stem: Path, scale: str) -> list[Path]
     order = {name: i for i, name in enumerate(target.algorithms)}
     table = comparison(shown.sort_values("algorithm", key=lambda names: names.map(order), kind="stable"))
     markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, comparison_markdown(table, algorithm_labels(), caption))
+    atomic_write_text(markdown, comparison_markdown(table, algorithm_labels(metrics), caption))
     return [*written, markdown]
 
 
-def algorithm_labels() -> dict[str, str]:
-    return {name: label for name, (label, _) in ALGORITHM_STYLE.items()}
+def algorithm_labels(metrics: pd.DataFrame | None = None) -> dict[str, str]:
+    return {name: label for name, (label, _) in algorithm_styles(metrics).items()}
 
 
 def render_headline(target, sources, out_stem: Path, scale: str) -> list[Path]:
@@ -246,7 +271,7 @@ def render_headline(target, sources, out_stem: Path, scale: str) -> list[Path]:
         raise InputError(f"run.json of the {unknown} runs: experts.pi_star_test_success is missing; "
                          f"the effort threshold is a share of it")
     thresholds = {task: share * float(value) for task, value in pi_star.items()}
-    order = list(ALGORITHM_STYLE)
+    order = list(algorithm_styles(metrics))
     improvements = success_improvements(metrics, order=order)
     efforts = effort_ratios(metrics, thresholds, order=order)
     table = out_stem.with_suffix(".csv")
@@ -255,6 +280,6 @@ def render_headline(target, sources, out_stem: Path, scale: str) -> list[Path]:
     missing = missing_runs_text([parse_run_name(name) for name in sources.missing])
     caption = " ".join(filter(None, [runs_caption(metrics, scale), missing]))
     markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, headline_markdown(improvements, efforts, algorithm_labels(), share, caption))
+    atomic_write_text(markdown, headline_markdown(improvements, efforts, algorithm_labels(metrics), share, caption))
     return [table, markdown]
 

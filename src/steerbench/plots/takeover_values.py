@@ -25,7 +25,7 @@ import pandas as pd
 
 from ..errors import InputError
 from .common import footnote, save_figure
-from .run_curves import ALGORITHM_STYLE, TASK_ORDER, algorithm_labels, missing_runs_text, parse_run_name
+from .run_curves import TASK_ORDER, algorithm_styles, missing_runs_text, parse_run_name
 
 POINTS_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/"
                          r"takeover_points\.csv$")
@@ -86,6 +86,7 @@ def render_fig15(target, sources, out_stem: Path, scale: str) -> list[Path]:
     points = points[(points["human"] == target.human) & points["algorithm"].isin(target.algorithms)]
     budgets = run_budgets(sources.runs)
     tasks = _tasks(points, sources.tasks)
+    styles = algorithm_styles(points)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 2.4, 3.4), squeeze=False)
     tables = []
     for ax, task in zip(axes[0], tasks):
@@ -98,7 +99,7 @@ def render_fig15(target, sources, out_stem: Path, scale: str) -> list[Path]:
             curve = summary[summary["algorithm"] == algorithm] if len(summary) else summary
             if len(curve) == 0:
                 continue
-            label, colour = ALGORITHM_STYLE.get(algorithm, (algorithm, None))
+            label, colour = styles[algorithm]
             ax.plot(curve["env_step"], curve["mean"], color=colour, label=label, marker="o", ms=3, lw=1.4)
         ax.axhline(1.0, color="black", ls=":", lw=1)
         ax.set_title(task.capitalize())
@@ -114,7 +115,7 @@ def render_fig15(target, sources, out_stem: Path, scale: str) -> list[Path]:
     written = save_figure(fig, out_stem)
     table = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
     lines = ["| task | algorithm | tenth | env step | mean ratio | sd over seeds | seeds |", "|---|---|---|---|---|---|---|"]
-    labels = algorithm_labels()
+    labels = {name: label for name, (label, _) in styles.items()}
     for row in table.itertuples():
         lines.append(f"| {row.task} | {labels.get(row.algorithm, row.algorithm)} | {row.bin + 1} | {row.env_step:.0f} | "
                      f"{row.mean:.3f} | {row.sd:.3f} | {row.seeds} |")
@@ -140,7 +141,8 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     tasks = _tasks(points, sources.tasks)
     critics = ("run's final critic", "expert's critic Q*")
     fig, axes = plt.subplots(2, len(tasks), figsize=(max(7.0, 4.2 * len(tasks) + 1.0), 5.6), squeeze=False)
-    labels = algorithm_labels()
+    styles = algorithm_styles(points)
+    labels = {name: label for name, (label, _) in styles.items()}
     for column, task in enumerate(tasks):
         for row, critic in enumerate(critics):
             ax = axes[row][column]
@@ -150,7 +152,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
                 data = [shown.loc[shown["algorithm"] == a, "advantage"].to_numpy() for a in names]
                 parts = ax.boxplot(data, showfliers=False, patch_artist=True, widths=0.6)
                 for patch, name in zip(parts["boxes"], names):
-                    patch.set_facecolor(ALGORITHM_STYLE.get(name, (name, "0.7"))[1])
+                    patch.set_facecolor(styles[name][1])
                     patch.set_alpha(0.6)
                 ax.set_xticks(range(1, len(names) + 1), [labels.get(a, a) for a in names], rotation=30,
                               ha="right", fontsize=7)

@@ -5,10 +5,15 @@ decorated with ``@register("<name>")``, with ``condition`` and ``probability``
 (see :mod:`.base`), and its defaults in config.yaml's ``humans.gates`` block.
 """
 
-from . import action_diff, boltzmann, perfect_expert, probit, q_value, random_rate, stagnation  # noqa: F401
+# Registration order is this import order: the paper's Table 1 order, then the variants.
+from . import stagnation, q_value, action_diff, random_rate, boltzmann, probit, perfect_expert  # noqa: F401, I001
 from .base import GATES, Gate, register
 
-__all__ = ["GATES", "Gate", "register", "make_gate"]
+__all__ = ["GATES", "FITTED_GATES", "Gate", "register", "make_gate"]
+
+# The gates fitting fits and Table 1 lists, in registration order (the import order above, the paper's
+# Table 1 order): all but those whose timing is another gate's fit (perfect_expert).
+FITTED_GATES = tuple(name for name, gate in GATES.items() if gate.fitted_as is None)
 
 
 def make_gate(name: str, params: dict | None = None) -> Gate:

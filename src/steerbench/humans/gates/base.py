@@ -80,6 +80,7 @@ class Gate:
     shape_params: ClassVar[tuple[str, ...]] = ()  # chosen by F1 of the condition
     rate_params: ClassVar[tuple[str, ...]] = ()  # calibrated by likelihood
     corrective_policy: ClassVar[str] = "pi_h"  # the bundle policy that acts during its takeovers
+    fitted_as: ClassVar[str | None] = None  # another gate whose fit gives this one's timing (then not fitted itself)
 
     @property
     def window(self) -> int:

@@ -19,3 +19,4 @@ from .stagnation import StagnationGate
 @dataclass(frozen=True)
 class PerfectExpertGate(StagnationGate):
     corrective_policy: ClassVar[str] = "pi_star"
+    fitted_as: ClassVar[str | None] = "stagnation"
