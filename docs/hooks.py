@@ -1,0 +1,99 @@
+"""MkDocs hooks (``mkdocs.yml``, ``hooks:``): the README is the site's home, and repository files are linkable.
+
+The pages are written to read on GitHub as well as in the site, so they link
+to files outside ``docs/`` the way GitHub resolves them (``../figures/fig5.png``
+from a page, ``figures/fig5.png`` and ``docs/runs.md`` from the README).  MkDocs
+only knows the files under ``docs/``; these hooks
+
+- make ``README.md`` the site's home page (``index.md``), with its links
+  rewritten from the repository root to ``docs/`` (``docs/runs.md`` ->
+  ``runs.md``, ``figures/fig5.png`` -> ``../figures/fig5.png``);
+- add every existing repository file that a page or the README links to
+  outside ``docs/`` to the site, under its own path (``figures/fig5.png``), so
+  that ``mkdocs build --strict`` checks those links like any other, and a
+  link to a file that does not exist still fails the build.
+"""
+
+from __future__ import annotations
+
+import posixpath
+import re
+from pathlib import Path
+from urllib.parse import unquote
+
+from mkdocs.structure.files import File, InclusionLevel
+
+# A Markdown inline link or image target: ](target) or ](target "title").
+_LINK = re.compile(r"(\]\()([^)\s]+)")
+
+
+def _root(config) -> Path:
+    return Path(config.docs_dir).resolve().parent
+
+
+def _relative_targets(text: str):
+    for match in _LINK.finditer(text):
+        target = unquote(match.group(2).split("#", 1)[0])
+        if target and "://" not in target and not target.startswith(("#", "/", "mailto:")):
+            yield target
+
+
+def _readme_to_docs(target: str) -> str:
+    """A README link (relative to the repository root) as a link from ``docs/index.md``."""
+    if "://" in target or target.startswith(("#", "/", "mailto:")):
+        return target
+    if target.startswith("docs/"):
+        return target[len("docs/"):]
+    return "../" + target
+
+
+def _readme_markdown(text: str) -> str:
+    return _LINK.sub(lambda m: m.group(1) + _readme_to_docs(m.group(2)), text)
+
+
+def _nav_paths(nav):
+    """The file paths named in the ``nav`` setting."""
+    if isinstance(nav, str):
+        yield nav
+    elif isinstance(nav, dict):
+        for value in nav.values():
+            yield from _nav_paths(value)
+    elif isinstance(nav, list):
+        for item in nav:
+            yield from _nav_paths(item)
+
+
+def on_files(files, config):
+    root = _root(config)
+    docs = Path(config.docs_dir).resolve()
+    readme = root / "README.md"
+    files.append(File.generated(config, "index.md", abs_src_path=str(readme), inclusion=InclusionLevel.INCLUDED))
+
+    # Every link of every page (the README as the home page) that leaves docs/ for a file of the repository.
+    pages = [(f.src_uri, Path(f.abs_src_path).read_text(encoding="utf-8"))
+             for f in list(files) if f.is_documentation_page() and f.abs_src_path and f.src_uri != "index.md"]
+    pages.append(("index.md", _readme_markdown(readme.read_text(encoding="utf-8"))))
+    linked = [(src_uri, target) for src_uri, text in pages for target in _relative_targets(text)]
+    linked += [("index.md", path) for path in _nav_paths(config.nav or [])]
+    seen = {f.src_uri for f in files}
+    for src_uri, target in linked:
+        uri = posixpath.normpath(posixpath.join(posixpath.dirname(src_uri), target))
+        if not uri.startswith("../") or uri in seen:
+            continue
+        path = (docs / uri).resolve()
+        if not path.is_file() or root not in path.parents:
+            continue  # left to MkDocs, which reports the broken link
+        rel = path.relative_to(root).as_posix()
+        placed = File(rel, str(root), config.site_dir, config.use_directory_urls)
+        file = File(uri, str(docs), config.site_dir, config.use_directory_urls,
+                    dest_uri=placed.dest_uri, inclusion=InclusionLevel.INCLUDED)
+        files.append(file)
+        seen.add(uri)
+    return files
+
+
+def on_page_markdown(markdown, page, config, files):
+    if page.file.src_uri == "index.md" and page.file.generated_by is not None:
+        return _readme_markdown(markdown)
+    return markdown
+
