@@ -22,6 +22,11 @@ hooks:
 exclude_docs: |
   /hooks.py
   /griffe_docstrings.py
+# --strict also fails on a link to a heading that does not exist.
+validation:
+  links:
+    anchors: warn
+    unrecognized_links: warn
 nav:
   - Home: index.md
   - User's guide:

@@ -8,6 +8,10 @@ only knows the files under ``docs/``; these hooks
 - make ``README.md`` the site's home page (``index.md``), with its links
   rewritten from the repository root to ``docs/`` (``docs/runs.md`` ->
   ``runs.md``, ``figures/fig5.png`` -> ``../figures/fig5.png``);
+- render lists as GitHub does: Python-Markdown needs a blank line between a
+  paragraph and the list after it, and four spaces (not two) to nest a list,
+  so each page's lists are given both before they are converted (the files
+  are left alone);
 - add every existing repository file that a page or the README links to
   outside ``docs/`` to the site, under its own path (``figures/fig5.png``), so
   that ``mkdocs build --strict`` checks those links like any other, and a
@@ -22,6 +26,10 @@ from pathlib import Path
 from urllib.parse import unquote
 
 from mkdocs.structure.files import File, InclusionLevel
+
+# A list item: "- text", "* text", "1. text".
+_ITEM = re.compile(r"^( *)(?:[-*+]|\d+[.)]) ")
+_FENCE = re.compile(r"^ *(?:```|~~~)")
 
 # A Markdown inline link or image target: ](target) or ](target "title").
 _LINK = re.compile(r"(\]\()([^)\s]+)")
@@ -92,8 +100,47 @@ def on_files(files, config):
     return files
 
 
+def github_lists(markdown: str) -> str:
+    """Lists as GitHub reads them, written for Python-Markdown.
+
+    A list right after a paragraph line gets the blank line before it that
+    Python-Markdown needs; inside a list every line's indentation is doubled,
+    so that GitHub's two-space (or three, after "1. ") nesting becomes the four
+    that Python-Markdown nests by.  Fenced code is left as it is.
+    """
+    out: list[str] = []
+    in_fence = in_list = False
+    for line in markdown.split("\n"):
+        if _FENCE.match(line):
+            in_fence = not in_fence
+            in_list = in_list and bool(line[: len(line) - len(line.lstrip())])
+            out.append(line)
+            continue
+        if in_fence:
+            out.append(line)
+            continue
+        stripped = line.lstrip(" ")
+        indent = len(line) - len(stripped)
+        if _ITEM.match(line) and (in_list or indent == 0):
+            if not in_list and out and out[-1].strip() and not out[-1].lstrip().startswith(("#", "|")):
+                out.append("")
+            in_list = True
+            out.append(" " * (2 * indent) + stripped)
+        elif in_list and stripped and indent == 0 and out and not out[-1].strip():
+            in_list = False  # a paragraph after the list's blank line
+            out.append(line)
+        elif in_list and stripped.startswith(("#", "|")) and indent == 0:
+            in_list = False
+            out.append(line)
+        elif in_list and stripped:
+            out.append(" " * (2 * indent) + stripped)  # a continuation line of an item
+        else:
+            out.append(line)
+    return "\n".join(out)
+
+
 def on_page_markdown(markdown, page, config, files):
     if page.file.src_uri == "index.md" and page.file.generated_by is not None:
-        return _readme_markdown(markdown)
-    return markdown
+        markdown = _readme_markdown(markdown)
+    return github_lists(markdown)
 

@@ -32,7 +32,7 @@ def replay_with_robosuite_alone(path) -> list[dict]:
 
     robomimic's ``reset_to({"model": ..., "states": ...})``, then the controllers'
     cached state and nullspace target refreshed from the restored state (the
-    README's recipe); returns per demo whether it ended in success and how far
+    replay recipe in docs/tasks.md); returns per demo whether it ended in success and how far
     the replayed states strayed from the recorded ones.
     """
     import robosuite

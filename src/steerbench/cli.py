@@ -651,8 +651,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     from .jax_cache import enable_compilation_cache, share_accelerator
 
-    enable_compilation_cache()  # README, "Compilation cache"
-    share_accelerator()  # several jobs on one GPU: no preallocation of its memory (README, "On a cluster")
+    enable_compilation_cache()  # docs/software.md, "Compilation cache"
+    share_accelerator()  # several jobs on one GPU: no preallocation of its memory (docs/scales.md, "On a cluster")
     args = build_parser().parse_args(argv)
     try:
         if getattr(args, "threads", None) is not None:

@@ -20,7 +20,7 @@ file, the demo and the key.
 ``env_kwargs``, exactly the keyword arguments of ``robosuite.make`` that rebuild
 the environment (controller config included), so robomimic and robosuite's own
 tools can recreate it and, with ``model_file``, restore each demo's scene
-(README, "Replaying the demos").  This project's own record (config, action
+(docs/tasks.md, "Replaying the demos").  This project's own record (config, action
 mode, versions) lives under ``env_args["steerbench"]``; files without it
 (robomimic's own) are read all the same.
 """

@@ -292,7 +292,7 @@ def sync_controllers(sim_env) -> None:
     is still where the previous episode left it), and the first control step of an
     episode uses it as is.  Refreshing it after ``reset()`` makes the first step a
     function of the start state alone, so an episode can be replayed exactly from
-    its first ``states`` entry (the README's replay recipe does the same).
+    its first ``states`` entry (the replay recipe in docs/tasks.md does the same).
     """
     for robot in sim_env.robots:
         robot.composite_controller.update_state()
