@@ -22,8 +22,11 @@ hooks:
 exclude_docs: |
   /hooks.py
   /griffe_docstrings.py
-# --strict also fails on a link to a heading that does not exist.
+# --strict also fails on a page missing from the nav and on a link to a heading
+# that does not exist.
 validation:
+  nav:
+    omitted_files: warn
   links:
     anchors: warn
     unrecognized_links: warn

@@ -71,6 +71,13 @@ def test_readme_links_exist():
     assert not missing, f"README links to missing files: {missing}"
 
 
+def test_readme_links_every_docs_page():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    pages = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "docs").rglob("*.md"))
+    unlinked = [page for page in pages if f"]({page}" not in text]
+    assert not unlinked, f"README does not link these docs pages: {unlinked}"
+
+
 def test_no_file_points_at_shared():
     """No documentation page points at ../shared/ (a folder users never see)."""
     pages = [ROOT / "README.md", ROOT / "mkdocs.yml", ROOT / "CITATION.cff", *sorted((ROOT / "docs").rglob("*.md"))]
