@@ -84,3 +84,10 @@ def test_no_file_points_at_shared():
     offenders = [str(p.relative_to(ROOT)) for p in pages
                  if re.search(r"\.\./shared\b|/work/shared", p.read_text(encoding="utf-8"))]
     assert not offenders, offenders
+
+
+def test_readme_lists_every_registered_figure_and_table():
+    from steerbench.plots.registry import TARGETS
+
+    readme = (ROOT / "README.md").read_text()
+    assert [name for name in TARGETS if f"| `{name}` |" not in readme] == []

@@ -99,3 +99,23 @@ def test_drawing_any_registered_target_imports_no_jax():
             + "print(sorted(m for m in ('jax', 'flax', 'robosuite', 'mujoco') if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]", result.stdout
+
+
+def test_rankings_and_their_spearman_correlation_with_the_reference_humans(tmp_path):
+    from steerbench.plots.human_models import rankings, spearman
+
+    rows = []
+    finals = {"panel": {"steer": 0.9, "hil": 0.5, "iwr": 0.1}, "random": {"steer": 0.2, "hil": 0.6, "iwr": 0.4},
+              "stagnation": {"steer": 0.8, "hil": 0.3, "iwr": 0.2, "pvp": 0.1}}
+    for human, per_algorithm in finals.items():
+        for algorithm, final in per_algorithm.items():
+            for seed in (0, 1):
+                rows += [{"task": "lift", "algorithm": algorithm, "human": human, "seed": seed, "env_step": step,
+                          "success_rate": value} for step, value in ((0, 0.0), (1000, final))]
+    table = rankings(pd.DataFrame(rows))
+    panel = table[table["human"] == "panel"].set_index("algorithm")
+    assert panel["rank_final"].to_dict() == {"hil": 2.0, "iwr": 3.0, "steer": 1.0}
+    correlations = spearman(table).set_index("human")
+    assert correlations.loc["stagnation", "spearman_final"] == pytest.approx(1.0)  # same order on the common three
+    assert correlations.loc["stagnation", "algorithms"] == 3
+    assert correlations.loc["random", "spearman_final"] == pytest.approx(-0.5)

@@ -191,7 +191,7 @@ def run_job_json(wildcards):
 
 def figure_runs(name, runs):
     spec = TARGETS[name]
-    return [r for r in runs if r["algorithm"] in spec.algorithms and r["human"] == spec.human]
+    return [r for r in runs if r["algorithm"] in spec.algorithms and (r["human"] == spec.human or r["human"] in spec.humans)]
 
 
 def run_files():

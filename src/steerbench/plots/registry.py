@@ -29,6 +29,9 @@ from pathlib import Path
 FIG5_ALGORITHMS = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
 FIG10_ALGORITHMS = ("steer", "pvp", "sirius", "iwr")
 ALL_ALGORITHMS = FIG5_ALGORITHMS + ("pvp", "iwr", "sirius")
+FIG11_ALGORITHMS = ("steer", "steer_no_decay", "hg_dagger", "hil")
+GATE_MODELS = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")  # the paper's four, then two
+REFERENCE_HUMANS = "panel"  # the synthetic panel live in the loop; real people's runs where they exist
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,7 @@ class Target:
     shows: str  # what the paper's figure or table shows, for the caption and the docs
     algorithms: tuple[str, ...] = ()  # the runs shown (reads == "runs")
     human: str | None = None  # the human model of the runs shown
+    humans: tuple[str, ...] = ()  # or several (the figures that compare human models), in display order
     options: dict = field(default_factory=dict)  # passed to the draw function (value column, axis label, ...)
 
     def render(self, sources: "Sources", out_stem: str | Path, scale: str) -> list[Path]:
@@ -97,6 +101,32 @@ _TARGETS = (
            "STEER beside PVP, SIRIUS and IWR, simulated humans (Fig. 10)",
            "success against env steps of STEER and the additional baselines",
            FIG10_ALGORITHMS, "stagnation"),
+    Target("fig6", "figure", "runs", "plots.run_curves:render_run_curves",
+           "Success rate against environment steps, reference humans in the loop (Fig. 6)",
+           "success against env steps with the reference humans intervening live (the paper: real people; "
+           "here the synthetic panel)", ALL_ALGORITHMS, REFERENCE_HUMANS,
+           {"note": "The paper's Fig. 6 has real people intervening; here the synthetic panel intervenes live "
+                    "(not people)."}),
+    Target("fig11", "figure", "runs", "plots.human_models:render_fig11",
+           "Success under each simulated gating model (Fig. 11)",
+           "success against env steps of STEER, STEER w/o decay, HG-DAgger and HIL under each gating model",
+           FIG11_ALGORITHMS, humans=GATE_MODELS),
+    Target("table3", "table", "runs", "plots.human_models:render_table3",
+           "Each algorithm's rank under the reference humans and under each gating model (Table 3)",
+           "ranks by final success and by area under the curve, per human model",
+           ALL_ALGORITHMS, humans=(REFERENCE_HUMANS,) + GATE_MODELS),
+    Target("fig12", "figure", "runs", "plots.human_models:render_fig12",
+           "How well each simulated model ranks the algorithms as the reference humans do (Fig. 12)",
+           "Spearman rank correlation between each model's ranking and the reference ranking",
+           ALL_ALGORITHMS, humans=(REFERENCE_HUMANS,) + GATE_MODELS),
+    Target("fig13", "figure", "runs", "plots.run_curves:render_run_curves",
+           "Success rate against environment steps with a perfect expert intervening (Fig. 13)",
+           "every algorithm with pi_h = pi* (the stagnation gate's timing, the expert's actions)",
+           ALL_ALGORITHMS, "perfect_expert"),
+    Target("fig16", "figure", "runs", "plots.human_models:render_fig16",
+           "Intervention rate against environment steps, simulated against reference humans (Fig. 16)",
+           "the share of steps under takeover as training goes, each simulated model beside the reference",
+           ALL_ALGORITHMS, humans=(REFERENCE_HUMANS,) + GATE_MODELS + ("perfect_expert",)),
     Target("headline", "table", "runs", "plots.run_curves:render_headline",
            "STEER's improvement in final success and the human effort to a success threshold",
            "the paper's two claims: about 52 % higher final success, about half the intervention effort",

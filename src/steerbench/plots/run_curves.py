@@ -214,8 +214,13 @@ def missing_runs_text(missing) -> str:
 def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
     """Scale, seeds per curve and the human model(s), for the footnote."""
     seeds = metrics.groupby(["task", "algorithm"])["seed"].nunique()
-    humans = ", ".join(sorted(set(metrics["human"])))
-    source = "synthetic panel (live)" if humans == "panel" else f"simulated human: {humans}"
+    names = sorted(set(metrics["human"]))
+    if names == ["panel"]:
+        source = "synthetic panel (live)"
+    elif len(names) == 1:
+        source = f"simulated human: {names[0]}"
+    else:
+        source = "human models: " + ", ".join("synthetic panel (live)" if h == "panel" else h for h in names)
     seed_text = f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}"
     episodes = episodes_per_point(metrics)
     coverage = band_coverage(int(seeds.min()), episodes).text() if episodes and seeds.min() > 1 else (

@@ -1,0 +1,260 @@
+"""The algorithms under each model of the human: Figs. 11, 12, 16 and Table 3.
+
+The paper asks whether a simulated human ranks the algorithms as real people
+do.  Here the *reference* humans are the synthetic panel intervening live in
+the loop (human model ``panel``): real people's runs replace it where they
+exist; every caption says which was used.
+
+- Fig. 11: success against env steps, one row of panels per human model
+  (a gating model with pi_h correcting), one column per task.
+- Table 3: each algorithm's final success (the last evaluation, mean over
+  seeds and tasks) and area under the curve under each human model, and its
+  rank by each (1 = best; ties share the mean rank).
+- Fig. 12: the Spearman correlation between each model's ranking and the
+  reference humans' ranking, by final success and by area under the curve.
+- Fig. 16: the intervention rate (share of the last 1000 steps under
+  takeover) against env steps, each simulated model beside the reference.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from ..analysis.runs import area_under_curve
+from ..errors import InputError
+from .common import footnote, save_figure
+from .run_curves import (TASK_ORDER, algorithm_styles, curve_summary, missing_runs_text, parse_run_name,
+                         read_run_metrics, runs_caption)
+
+REFERENCE = "panel"
+REFERENCE_TEXT = ("reference humans: the synthetic panel intervening live in the loop (not people; real "
+                  "collected runs replace it where they exist)")
+HUMAN_LABELS = {"panel": "reference (synthetic panel)", "perfect_expert": "perfect expert (pi* corrects)"}
+
+
+def _shown(target, sources) -> pd.DataFrame:
+    metrics = read_run_metrics(sources.runs)
+    metrics = metrics[metrics["algorithm"].isin(target.algorithms) & metrics["human"].isin(target.humans)]
+    if metrics.empty:
+        raise InputError(f"{target.name}: none of the runs is of {list(target.algorithms)} under {list(target.humans)}")
+    return metrics
+
+
+def _caption(metrics: pd.DataFrame, scale: str, sources, what: str) -> str:
+    missing = missing_runs_text([parse_run_name(name) for name in sources.missing])
+    return " ".join(filter(None, [runs_caption(metrics, scale), what, REFERENCE_TEXT + ".", missing]))
+
+
+def _order(names, preferred) -> list[str]:
+    return [n for n in preferred if n in set(names)] + sorted(set(names) - set(preferred))
+
+
+def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    """Success against env steps: a row per human model, a column per task."""
+    from ..fileio import atomic_write_text
+
+    metrics = _shown(target, sources)
+    humans = _order(metrics["human"], target.humans)
+    tasks = _order(metrics["task"], TASK_ORDER)
+    styles = algorithm_styles(metrics)
+    fig, axes = plt.subplots(len(humans), len(tasks), figsize=(3.6 * len(tasks) + 1.8, 2.3 * len(humans) + 0.6),
+                             squeeze=False, sharex="col", sharey=True)
+    rows = []
+    for i, human in enumerate(humans):
+        summary = curve_summary(metrics[metrics["human"] == human])
+        for j, task in enumerate(tasks):
+            ax = axes[i][j]
+            for algorithm in target.algorithms:
+                curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
+                if curve.empty:
+                    continue
+                label, colour = styles[algorithm]
+                ax.plot(curve["x"], curve["mean"], color=colour, label=label, lw=1.4)
+                ax.fill_between(curve["x"], curve["low"], curve["high"], color=colour, alpha=0.15, lw=0)
+                rows.append({"human": human, "task": task, "algorithm": algorithm,
+                             "final": float(curve["mean"].iloc[-1]), "seeds": int(curve["seeds"].iloc[-1])})
+            ax.set_ylim(-0.03, 1.03)
+            ax.grid(alpha=0.3)
+            if i == 0:
+                ax.set_title(task.capitalize())
+            if j == 0:
+                ax.set_ylabel(f"{HUMAN_LABELS.get(human, human)}\nsuccess", fontsize=7)
+            if i == len(humans) - 1:
+                ax.set_xlabel("environment steps")
+    _legend(fig, axes)
+    caption = _caption(metrics, scale, sources, "Rows: the human model intervening (a gating model deciding when, "
+                       "pi_h correcting).")
+    fig.suptitle(target.title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.05, 0.84, 1))
+    footnote(fig, caption)
+    written = save_figure(fig, out_stem)
+    labels = {name: label for name, (label, _) in styles.items()}
+    lines = ["| human model | task | algorithm | final success | seeds |", "|---|---|---|---|---|"]
+    lines += [f"| {HUMAN_LABELS.get(r['human'], r['human'])} | {r['task']} | {labels.get(r['algorithm'], r['algorithm'])} | "
+              f"{r['final']:.2f} | {r['seeds']} |" for r in rows]
+    markdown = out_stem.with_suffix(".md")
+    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    return [*written, markdown]
+
+
+def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
+    """Per human model and algorithm: final success and AUC (mean over tasks of the mean over seeds), their ranks."""
+    rows = []
+    for (human, algorithm, task), runs in metrics.groupby(["human", "algorithm", "task"], sort=True):
+        last = runs.sort_values("env_step").groupby("seed").tail(1)
+        rows.append({"human": human, "algorithm": algorithm, "task": task,
+                     "final_success": float(last["success_rate"].mean()),
+                     "auc": float(area_under_curve(runs).mean()), "seeds": int(runs["seed"].nunique())})
+    per_task = pd.DataFrame(rows)
+    table = per_task.groupby(["human", "algorithm"], as_index=False).agg(
+        final_success=("final_success", "mean"), auc=("auc", "mean"), tasks=("task", "nunique"),
+        seeds=("seeds", "min"))
+    table["rank_final"] = table.groupby("human")["final_success"].rank(ascending=False, method="average")
+    table["rank_auc"] = table.groupby("human")["auc"].rank(ascending=False, method="average")
+    return table
+
+
+def spearman(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
+    """Per human model: the Spearman correlation of its ranks with the reference's (over the algorithms both ran)."""
+    if reference not in set(table["human"]):
+        raise InputError(f"the rankings need the reference humans' runs (human model {reference!r}); none given")
+    ref = table[table["human"] == reference].set_index("algorithm")
+    rows = []
+    for human, ranks in table.groupby("human", sort=False):
+        if human == reference:
+            continue
+        ranks = ranks.set_index("algorithm")
+        common = sorted(set(ranks.index) & set(ref.index))
+        row = {"human": human, "algorithms": len(common)}
+        for key, column in (("final", "final_success"), ("auc", "auc")):  # re-ranked over the common algorithms
+            a, b = ranks.loc[common, column], ref.loc[common, column]
+            defined = len(common) > 1 and a.nunique() > 1 and b.nunique() > 1
+            row[f"spearman_{key}"] = float(a.corr(b, method="spearman")) if defined else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    from ..fileio import atomic_write_text
+
+    metrics = _shown(target, sources)
+    table = rankings(metrics)
+    humans = _order(table["human"], target.humans)
+    styles = algorithm_styles(metrics)
+    labels = {name: label for name, (label, _) in styles.items()}
+    csv = out_stem.with_suffix(".csv")
+    atomic_write_text(csv, table.assign(scale=scale).to_csv(index=False))
+    algorithms = _order(table["algorithm"], target.algorithms)
+    header = "| algorithm | " + " | ".join(HUMAN_LABELS.get(h, h) for h in humans) + " |"
+    lines = [header, "|---|" + "---|" * len(humans)]
+    for algorithm in algorithms:
+        cells = []
+        for human in humans:
+            row = table[(table["human"] == human) & (table["algorithm"] == algorithm)]
+            cells.append("" if row.empty else f"{row['rank_final'].iloc[0]:g} ({row['final_success'].iloc[0]:.2f}; "
+                                              f"AUC rank {row['rank_auc'].iloc[0]:g})")
+        lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
+    caption = _caption(metrics, scale, sources, "Rank by final success (1 = best; the mean final success over tasks "
+                       "in brackets) and rank by area under the curve, under each human model.")
+    atomic_write_text(out_stem.with_suffix(".md"), f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    return [csv, out_stem.with_suffix(".md")]
+
+
+def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    from ..fileio import atomic_write_text
+
+    metrics = _shown(target, sources)
+    correlations = spearman(rankings(metrics))
+    humans = _order(correlations["human"], target.humans)
+    correlations = correlations.set_index("human").loc[humans].reset_index()
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(humans) + 2.0), 3.4))
+    x = np.arange(len(humans))
+    ax.bar(x - 0.2, correlations["spearman_final"].fillna(0), 0.4, label="by final success", color="#0072B2")
+    ax.bar(x + 0.2, correlations["spearman_auc"].fillna(0), 0.4, label="by area under the curve", color="#E69F00")
+    ax.set_xticks(x, [HUMAN_LABELS.get(h, h) for h in humans], rotation=30, ha="right", fontsize=8)
+    ax.set_ylim(-1.05, 1.05)
+    ax.axhline(0, color="black", lw=0.8)
+    ax.set_ylabel("Spearman rank correlation\nwith the reference ranking")
+    ax.legend(fontsize=8, frameon=False)
+    ax.grid(alpha=0.3, axis="y")
+    caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
+                       "reference humans' ranking (Table 3); an undefined correlation (all tied) is drawn at 0.")
+    fig.suptitle(target.title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    footnote(fig, caption)
+    written = save_figure(fig, out_stem)
+    lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) |", "|---|---|---|---|"]
+    shown = lambda v: "undefined (ties)" if np.isnan(v) else f"{v:+.2f}"  # noqa: E731
+    lines += [f"| {HUMAN_LABELS.get(r.human, r.human)} | {r.algorithms} | {shown(r.spearman_final)} | "
+              f"{shown(r.spearman_auc)} |" for r in correlations.itertuples()]
+    markdown = out_stem.with_suffix(".md")
+    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    return [*written, markdown]
+
+
+def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
+    """Intervention rate against env steps: per task and algorithm, a curve per human model, the reference dashed."""
+    from ..fileio import atomic_write_text
+
+    metrics = _shown(target, sources)
+    tasks = _order(metrics["task"], TASK_ORDER)
+    algorithms = _order(metrics["algorithm"], target.algorithms)
+    humans = _order(metrics["human"], target.humans)
+    palette = ["#000000", "#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#999999", "#F0E442"]
+    colour = {human: ("#000000" if human == REFERENCE else palette[1 + i % (len(palette) - 1)])
+              for i, human in enumerate(h for h in humans)}
+    fig, axes = plt.subplots(len(algorithms), len(tasks), figsize=(3.8 * len(tasks) + 2.4, 2.4 * len(algorithms) + 0.6),
+                             squeeze=False, sharex="col", sharey=True)
+    styles = algorithm_styles(metrics)
+    rows = []
+    for i, algorithm in enumerate(algorithms):
+        for j, task in enumerate(tasks):
+            ax = axes[i][j]
+            shown = metrics[(metrics["algorithm"] == algorithm) & (metrics["task"] == task)]
+            for human in humans:
+                runs = shown[shown["human"] == human]
+                curve = curve_summary(runs, value="intervention_rate") if len(runs) else pd.DataFrame()
+                if curve.empty:
+                    continue
+                ax.plot(curve["x"], curve["mean"], color=colour[human], lw=1.4, ls="--" if human == REFERENCE else "-",
+                        label=HUMAN_LABELS.get(human, human))
+                rows.append({"algorithm": algorithm, "task": task, "human": human,
+                             "first": float(curve["mean"].iloc[1] if len(curve) > 1 else curve["mean"].iloc[0]),
+                             "last": float(curve["mean"].iloc[-1])})
+            ax.grid(alpha=0.3)
+            if i == 0:
+                ax.set_title(task.capitalize())
+            if j == 0:
+                ax.set_ylabel(f"{styles[algorithm][0]}\nintervention rate", fontsize=8)
+            if i == len(algorithms) - 1:
+                ax.set_xlabel("environment steps")
+    _legend(fig, axes)
+    caption = _caption(metrics, scale, sources, "Intervention rate: the share of the last 1000 training steps under "
+                       "a takeover, at each evaluation; mean over seeds.")
+    fig.suptitle(target.title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.05, 0.8, 1))
+    footnote(fig, caption)
+    written = save_figure(fig, out_stem)
+    labels = {name: label for name, (label, _) in styles.items()}
+    lines = ["| algorithm | task | human model | rate at the first evaluation after 0 | rate at the end |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {labels.get(r['algorithm'], r['algorithm'])} | {r['task']} | {HUMAN_LABELS.get(r['human'], r['human'])} | "
+              f"{r['first']:.3f} | {r['last']:.3f} |" for r in rows]
+    markdown = out_stem.with_suffix(".md")
+    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    return [*written, markdown]
+
+
+def _legend(fig, axes) -> None:
+    handles, labels = [], []
+    for row in axes:
+        for ax in row:
+            for handle, label in zip(*ax.get_legend_handles_labels()):
+                if label not in labels:
+                    handles.append(handle), labels.append(label)
+    if handles:
+        fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
