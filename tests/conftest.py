@@ -29,7 +29,7 @@ def env_cache():
 # -- a trained point-mass expert, shared by the expert tests ---------------------------
 
 from steerbench.agents.sac import SACConfig  # noqa: E402
-from steerbench.envs.point_mass import PointMassEnv, point_mass_demos  # noqa: E402
+from point_mass import PointMassEnv, point_mass_demos  # noqa: E402
 from steerbench.experts.train import ExpertConfig, ExpertTrainer  # noqa: E402
 
 # RLPD's ensemble of 10 matters even here: with 4 members the policy oscillated between 40 % and 100 %.

@@ -13,7 +13,7 @@ import numpy as np
 from steerbench.agents.bc import BCConfig
 from steerbench.agents.sac import SACConfig
 from steerbench.algorithms import LearnerSpec, make_algorithm
-from steerbench.envs.point_mass import PointMassEnv, point_mass_demos
+from point_mass import PointMassEnv, point_mass_demos
 from steerbench.runs.loop import InteractiveLoop, RunConfig
 from steerbench.runs.mixture import Decision
 

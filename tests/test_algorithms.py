@@ -12,7 +12,7 @@ from steerbench.agents.distributions import tanh_gaussian_log_prob
 from steerbench.algorithms import ALGORITHMS, LearnerSpec, Transition, algorithm_config, make_algorithm
 from steerbench.algorithms.steer import pair_weights
 from steerbench.config import ConfigError
-from steerbench.envs.point_mass import point_mass_demos
+from point_mass import point_mass_demos
 
 from point_mass_runs import TINY_BC, TINY_SAC, point_mass_loop
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from steerbench.data.interventions import read_interventions, takeover_segments, validate_interventions
-from steerbench.envs.point_mass import PointMassEnv
+from point_mass import PointMassEnv
 from steerbench.humans.collect import collect_interventions
 from steerbench.humans.devices import (
     DeviceSupervisor,

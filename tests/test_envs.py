@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import steerbench.envs  # noqa: F401  (registers the Gymnasium ids)
-from steerbench.envs import GYM_IDS
+from steerbench import GYM_IDS
 from steerbench.envs.scripted import make_expert, rollout
 from steerbench.envs.tasks import ACTION_DIMS, OBS_KEYS, EnvConfig, flatten_obs
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from steerbench.agents.sac import SACConfig
-from steerbench.envs.point_mass import PointMassEnv, point_mass_demos
+from point_mass import PointMassEnv, point_mass_demos
 from steerbench.experts.train import (
     ExpertConfig,
     ExpertTrainer,

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import quiet, tiny_config
 from steerbench.config import to_jsonable
-from steerbench.envs.point_mass import PointMassEnv
+from point_mass import PointMassEnv
 from steerbench.experts.bundle import load_agent
 from steerbench.experts.shipped import (
     ShippedExpertError,
@@ -52,7 +52,7 @@ def shipped(trained_point_mass, tmp_path):
 
 
 def _demos():
-    from steerbench.envs.point_mass import point_mass_demos
+    from point_mass import point_mass_demos
 
     return point_mass_demos(1)
 

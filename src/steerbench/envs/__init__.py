@@ -6,7 +6,6 @@ The tasks are registered with Gymnasium by the package import (``steerbench``)::
     env = gym.make("steerbench/Lift-v0", action_mode="position")
 """
 
-from .. import GYM_IDS  # importing steerbench registered them
 from .tasks import ACTION_DIMS, OBS_KEYS, TASKS, EnvConfig, ManipulationEnv, flatten_obs, make_env
 
-__all__ = ["ACTION_DIMS", "OBS_KEYS", "TASKS", "EnvConfig", "ManipulationEnv", "GYM_IDS", "flatten_obs", "make_env"]
+__all__ = ["ACTION_DIMS", "OBS_KEYS", "TASKS", "EnvConfig", "ManipulationEnv", "flatten_obs", "make_env"]

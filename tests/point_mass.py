@@ -1,4 +1,4 @@
-"""A 1-D point mass that must reach a goal: a seconds-long sanity check for learners.
+"""A 1-D point mass that must reach a goal: a seconds-long sanity check for learners (tests only).
 
 Same contract as the robosuite tasks (Gymnasium API, sparse reward 1 on
 success, ``terminated`` on success, ``truncated`` at the horizon, seeded
@@ -50,7 +50,7 @@ class PointMassEnv(gym.Env):
 
 def point_mass_demos(n_episodes: int = 5, seed: int = 0, horizon: int = 30):
     """Demonstrations of the obvious controller (move toward the goal), as Transitions."""
-    from ..data.demos import Transitions
+    from steerbench.data.demos import Transitions
 
     env = PointMassEnv(horizon)
     obs_list, act_list, rew_list, next_list, term_list, starts = [], [], [], [], [], []
