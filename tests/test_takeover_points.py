@@ -71,3 +71,13 @@ def test_ship_runs_copies_the_takeover_points(tmp_path):
     assert main(["ship-runs", str(tmp_path / "runs"), "--to", str(tmp_path / "shipped")]) == 0
     shipped = tmp_path / "shipped" / "lift" / "hil" / "stagnation" / "seed0"
     assert sorted(p.name for p in shipped.iterdir()) == ["metrics.csv", "run.json", "takeover_points.csv"]
+
+
+def test_ship_runs_is_a_function_a_test_can_call(tmp_path):
+    from steerbench.errors import SteerbenchError
+    from steerbench.jobs.ship import ship_runs
+
+    finished_run("hg_dagger", tmp_path / "runs" / "lift" / "hg_dagger" / "stagnation" / "seed1")
+    assert ship_runs(tmp_path / "runs", tmp_path / "shipped") == 1
+    with pytest.raises(SteerbenchError, match="no complete runs"):
+        ship_runs(tmp_path / "nothing", tmp_path / "shipped")

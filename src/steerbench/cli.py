@@ -29,7 +29,8 @@ from .config import (
     resolve_scale,
 )
 from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
-from .errors import InputError, SteerbenchError
+from .errors import SteerbenchError
+from .jobs.common import demo_provenance, load_bundle
 
 
 # The config block each subcommand needs beside ``env``, and how to cut it for one task.
@@ -136,15 +137,6 @@ def cmd_ship_expert(args: argparse.Namespace) -> int:
     print(f"shipped {args.trained} -> {args.to}: stages {[s['step'] for s in selection['stages']]}, "
           f"{size / 1e6:.2f} MB")
     return 0
-
-
-def demo_provenance(path: str) -> dict:
-    """Where the demos came from: the file, its episode count and the record the demos rule wrote."""
-    import h5py
-
-    with h5py.File(path, "r") as handle:
-        env_args = json.loads(handle["data"].attrs["env_args"])
-        return {"file": str(path), "episodes": len(handle["data"].keys()), "steerbench": env_args.get("steerbench")}
 
 
 def _print_selection(task: str, selection: dict) -> None:
@@ -303,15 +295,6 @@ def _task_paths(pairs: list[str], flag: str) -> dict[str, str]:
     return paths
 
 
-def _load_bundle(expert_dir: str, task: str):
-    from .experts.bundle import ExpertBundle
-
-    bundle = ExpertBundle.load(expert_dir)
-    if bundle.task != task:
-        raise ConfigError(f"--expert-dir {expert_dir} is a {bundle.task!r} expert but --task is {task!r}")
-    return bundle
-
-
 def cmd_panel(args: argparse.Namespace) -> int:
     """The synthetic panel supervises the expert run's learning stages; its log in the intervention schema."""
     from .data.interventions import write_interventions
@@ -324,7 +307,7 @@ def cmd_panel(args: argparse.Namespace) -> int:
     else:
         block = resolve_scale(load_config_file(args.config), args.scale).get("humans", {}).get("panel", {})
     config = dataclass_from_mapping(PanelConfig, block, "humans.panel")
-    table = write_interventions(run_panel(_load_bundle(args.expert_dir, args.task), config), args.out)
+    table = write_interventions(run_panel(load_bundle(args.expert_dir, args.task), config), args.out)
     _print_intervention_summary(args.out, table)
     return 0
 
@@ -336,7 +319,7 @@ def cmd_human_signals(args: argparse.Namespace) -> int:
     from .humans.fitting import signals_table
 
     interventions = load_interventions_source(args.data, task=args.task, participant=args.participant)
-    bundle = _load_bundle(args.expert_dir, args.task)
+    bundle = load_bundle(args.expert_dir, args.task)
     table = signals_table(interventions, bundle, bundle.discount)
     star = bundle.selection["pi_star"]
     table["expert"] = f"{args.expert_dir} (pi* step {star['step']}, {star.get('test_success_rate', float('nan')):.0%} on test seeds)"
@@ -350,66 +333,6 @@ def _read_signal_tables(pairs: list[str]):
 
     paths = _task_paths(pairs, "--signals")
     return {task: read_signals({task: path}) for task, path in paths.items()}
-
-
-def _data_caption(tables: dict, scale: str) -> str:
-    import pandas as pd
-
-    from .plots.human_analyses import experts_note, provenance
-
-    signals = pd.concat(tables.values(), ignore_index=True)
-    return f"scale: {scale}; data: {provenance(signals)}; experts: {experts_note(signals)}"
-
-
-def cmd_fit_humans(args: argparse.Namespace) -> int:
-    """Fit every gate to the intervention data (leave-one-task-out), write fitted.json and Table 1."""
-    from .fileio import atomic_write_text, atomic_write_with
-    from .humans.fitting import FitConfig, fit_all, fit_segment_lengths, table1, table1_markdown
-    from .provenance import provenance
-
-    import pandas as pd
-
-    config = _block(args.settings, FitConfig, "humans.fit")
-    tables = _read_signal_tables(args.signals)
-    fit = fit_all(tables, config)
-    lengths = fit_segment_lengths(pd.concat(tables.values(), ignore_index=True), config.segment_quantile)
-    caption = _data_caption(tables, args.scale)
-    if args.out_candidates:
-        from .humans.candidates import best_candidate, candidates_markdown, compare_candidates
-        from .humans.fitting import jsonable_params
-
-        gates, per_stage, summary = compare_candidates(tables, config)
-        chosen = best_candidate(summary)
-        fit["candidates"] = {name: {"gate": "stagnation", "params": jsonable_params(gate)} for name, gate in gates.items()}
-        fit["best_candidate"] = chosen
-        atomic_write_with(args.out_candidates, lambda tmp: summary.assign(scale=args.scale, data=caption).to_csv(tmp, index=False))
-        evaluation = "held-out: leave-one-task-out" if "loto_rmse" in summary else "in-sample (one task)"
-        note = (f"Takeover onsets per 100 decision steps (steps not inside a takeover), per task and learner stage, "
-                f"of the reference data and, in expectation on the same trajectories, of each stagnation "
-                f"candidate (humans/candidates.py). Correlation and RMSE over the stages, in-sample and {evaluation}; "
-                f"chosen: the smallest held-out RMSE with a positive correlation. {caption}.")
-        atomic_write_text(Path(args.out_candidates).with_suffix(".md"), candidates_markdown(summary, per_stage, chosen, note))
-        print(f"[fit] candidates: best tracking the reference's rate is {chosen}", flush=True)
-    fit.update(
-        onset_tolerance=config.onset_tolerance,
-        segment_lengths={"quantile": config.segment_quantile, "lengths": list(lengths.lengths)},
-        data=caption,
-        provenance=provenance(),
-    )
-    if args.out_fit:
-        atomic_write_text(args.out_fit, json.dumps(fit, indent=2) + "\n")
-    table = table1(fit).assign(scale=args.scale, data=caption)
-    atomic_write_with(args.out_table, lambda tmp: table.to_csv(tmp, index=False))
-    note = (
-        f"Onset prediction ({fit['gates'][config.gates[0]]['evaluation']}, onsets matched within "
-        f"{config.onset_tolerance} steps). precision/recall/F1: the gate as simulated (its fitted firing "
-        "probabilities, in expectation); rule: its deterministic condition alone. Paper: Table 1 of the STEER paper, "
-        f"on real human data. {caption}."
-    )
-    atomic_write_text(Path(args.out_table).with_suffix(".md"), table1_markdown(table, note))
-    print(f"wrote {args.out_table} and {Path(args.out_table).with_suffix('.md')}"
-          + (f" and {args.out_fit}" if args.out_fit else ""), flush=True)
-    return 0
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
@@ -428,90 +351,38 @@ def cmd_figure(args: argparse.Namespace) -> int:
     return 0
 
 
-SHIPPED_RUN_FILES = ("metrics.csv", "run.json", "takeover_points.csv")  # kilobytes per run
+def cmd_fit_humans(args: argparse.Namespace) -> int:
+    """Fit every gate to the intervention data (leave-one-task-out), write fitted.json and Table 1."""
+    from .humans.fitting import FitConfig
+    from .jobs.fit import fit_humans
+
+    fit_humans(_read_signal_tables(args.signals), _block(args.settings, FitConfig, "humans.fit"), args.scale,
+               args.out_table, args.out_fit, args.out_candidates, log=lambda line: print(line, flush=True))
+    print(f"wrote {args.out_table} and {Path(args.out_table).with_suffix('.md')}"
+          + (f" and {args.out_fit}" if args.out_fit else ""), flush=True)
+    return 0
 
 
 def cmd_ship_runs(args: argparse.Namespace) -> int:
     """Copy the runs' small tables (metrics.csv, run.json, takeover_points.csv) into a folder for the repository."""
-    import shutil
+    from .jobs.ship import SHIPPED_RUN_FILES, ship_runs
 
-    source, target = Path(args.runs), Path(args.to)
-    copied = 0
-    for metrics in sorted(source.glob("*/*/*/seed*/metrics.csv")):
-        folder = target / metrics.parent.relative_to(source)
-        folder.mkdir(parents=True, exist_ok=True)
-        for name in SHIPPED_RUN_FILES:
-            if (metrics.parent / name).is_file():  # runs from before takeover_points.csv lack it
-                shutil.copyfile(metrics.parent / name, folder / name)
-        copied += 1
-    if copied == 0:
-        raise SteerbenchError(f"{source}: no complete runs (<task>/<algorithm>/<human>/seed<n>/metrics.csv) to ship")
-    print(f"shipped {copied} runs' {', '.join(SHIPPED_RUN_FILES)}: {source} -> {target}", flush=True)
+    copied = ship_runs(args.runs, args.to)
+    print(f"shipped {copied} runs' {', '.join(SHIPPED_RUN_FILES)}: {args.runs} -> {args.to}", flush=True)
     return 0
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """One learning run: ``--algorithm`` against simulated human ``--human`` on ``--task`` with ``--seed``.
-
-    Resumes from ``--out-dir``/state.pkl when present; writes metrics.csv,
-    run.json, takeovers.parquet, takeover_points.csv and final.msgpack there when complete.
-    """
-    from .analysis.takeover_points import takeover_points
-    from .algorithms import ALGORITHMS, LearnerSpec, make_algorithm
-    from .config import run_settings_for, to_jsonable
-    from .data.demos import load_demos
-    from .envs.tasks import ManipulationEnv
-    from .humans.models import human_for_run, load_fit
-    from .provenance import RUN_PROTOCOL, provenance
-    from .runs.loop import InteractiveLoop
-    from .settings_check import run_job
+    """One learning run (``jobs/run.py``): ``--algorithm`` against ``--human`` on ``--task`` with ``--seed``."""
+    from .config import run_settings_for
+    from .jobs.run import learning_run
 
     if args.settings is not None:
         settings = parse_settings(args.settings)
     else:
         settings = run_settings_for(resolve_scale(load_config_file(args.config), args.scale), args.task, args.algorithm)
-    job = run_job(settings, args.task, args.algorithm, args.human)  # every setting checked before anything is built
-    env_config, run_config, human_config, panel_config = job.env, job.run, job.human, job.panel
-    bundle = _load_bundle(args.expert_dir, args.task)
-    if bundle.env.action_mode != env_config.action_mode:
-        raise ConfigError(f"env.action_mode: the run uses {env_config.action_mode!r} but the expert in "
-                          f"{args.expert_dir} acts in {bundle.env.action_mode!r}; they must match")
-    action_dim = ACTION_DIMS[env_config.action_mode]
-    demos = load_demos(args.demos, obs_dims=obs_key_dims(args.task), action_dim=action_dim)
-    env, eval_env = ManipulationEnv(env_config), ManipulationEnv(env_config)
-    participants = panel_config.participants
-    supervisor = human_for_run(args.human, bundle, load_fit(args.fitted), human_config, seed=args.seed,
-                               env=env, panel=panel_config, participant=args.seed % participants)
-    spec = LearnerSpec(obs_dim=demos.observations.shape[1], action_dim=action_dim, demos=demos, seed=args.seed,
-                       sac=run_config.sac, bc=run_config.bc, replay_capacity=run_config.replay_capacity,
-                       start_training=run_config.start_training)
-    algorithm = make_algorithm(args.algorithm, spec, settings["algorithm"])
-    source = "synthetic panel" if args.human == "panel" else f"simulated human: {args.human}"
-    star, human_policy = bundle.selection["pi_star"], bundle.selection["pi_h"]
-    record = {
-        "task": args.task, "algorithm": args.algorithm, "human": args.human, "scale": args.scale_label,
-        "algorithm_style": {"label": ALGORITHMS[args.algorithm].label, "colour": ALGORITHMS[args.algorithm].colour},
-        "settings": {**settings, "algorithm_config": to_jsonable(algorithm.config), "seed": args.seed},
-        "human_model": {"source": source, "parameters": human_config.parameters, "fitted": args.fitted,
-                        "gate": to_jsonable(getattr(supervisor, "gate", None))},
-        "experts": {"dir": args.expert_dir, "pi_star_step": star["step"],
-                    "pi_star_test_success": star.get("test_success_rate"), "pi_h_step": human_policy["step"],
-                    "pi_h_test_success": human_policy.get("test_success_rate")},
-        "demos": demo_provenance(args.demos),
-        "protocol": RUN_PROTOCOL,
-        **provenance(),
-    }
-    log = lambda line: print(line, flush=True)  # noqa: E731
-    log(f"[run] {args.task} / {args.algorithm} / {source} / seed {args.seed}: {run_config.total_steps} env steps, "
-        f"{demos.num_episodes} demos -> {args.out_dir}")
-    end_tables = lambda log_table, policy: {  # noqa: E731
-        "takeover_points.csv": takeover_points(log_table, bundle, policy)}
-    loop = InteractiveLoop(env, eval_env, algorithm, supervisor, run_config, args.out_dir, seed=args.seed,
-                           record=record, source=source, log=log, end_tables=end_tables)
-    rows = loop.run()
-    last = rows[-1]
-    log(f"[run] done: success {last['success_rate']:.0%} at step {last['env_step']}, {last['interventions']} "
-        f"takeovers ({last['intervention_steps']} steps), {last['wall_s']:.0f} s")
+    learning_run(args.task, args.algorithm, args.human, args.seed, settings, args.demos, args.expert_dir,
+                 args.fitted, args.out_dir, args.scale_label, log=lambda line: print(line, flush=True))
     return 0
 
 

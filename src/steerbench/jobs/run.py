@@ -1,0 +1,73 @@
+"""One learning run: an algorithm against a human model on a task with a seed, composed from its settings."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from ..config import ConfigError
+from ..envs.tasks import ACTION_DIMS, obs_key_dims
+from .common import demo_provenance, load_bundle
+
+
+def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dict, demos: str, expert_dir: str,
+                 fitted: str, out_dir: str, scale_label: str = "", log: Callable = print) -> list[dict]:
+    """Build the environment, expert bundle, human, algorithm and loop from ``settings``, and run it.
+
+    ``settings`` has the keys of :func:`steerbench.config.run_settings_for` (env, runs, algorithm,
+    humans).  Resumes from ``out_dir``/state.pkl when present; writes metrics.csv, run.json,
+    takeovers.parquet, takeover_points.csv and final.msgpack there when complete.  Returns the
+    metrics rows.
+    """
+    from ..algorithms import ALGORITHMS, LearnerSpec, make_algorithm
+    from ..analysis.takeover_points import takeover_points
+    from ..config import to_jsonable
+    from ..data.demos import load_demos
+    from ..envs.tasks import ManipulationEnv
+    from ..humans.models import human_for_run, load_fit
+    from ..provenance import RUN_PROTOCOL, provenance
+    from ..runs.loop import InteractiveLoop
+    from ..settings_check import run_job
+
+    job = run_job(settings, task, algorithm, human)  # every setting checked before anything is built
+    env_config, run_config, human_config, panel_config = job.env, job.run, job.human, job.panel
+    bundle = load_bundle(expert_dir, task)
+    if bundle.env.action_mode != env_config.action_mode:
+        raise ConfigError(f"env.action_mode: the run uses {env_config.action_mode!r} but the expert in "
+                          f"{expert_dir} acts in {bundle.env.action_mode!r}; they must match")
+    action_dim = ACTION_DIMS[env_config.action_mode]
+    demo_data = load_demos(demos, obs_dims=obs_key_dims(task), action_dim=action_dim)
+    env, eval_env = ManipulationEnv(env_config), ManipulationEnv(env_config)
+    supervisor = human_for_run(human, bundle, load_fit(fitted), human_config, seed=seed, env=env,
+                               panel=panel_config, participant=seed % panel_config.participants)
+    spec = LearnerSpec(obs_dim=demo_data.observations.shape[1], action_dim=action_dim, demos=demo_data, seed=seed,
+                       sac=run_config.sac, bc=run_config.bc, replay_capacity=run_config.replay_capacity,
+                       start_training=run_config.start_training)
+    learner = make_algorithm(algorithm, spec, settings["algorithm"])
+    source = "synthetic panel" if human == "panel" else f"simulated human: {human}"
+    star, human_policy = bundle.selection["pi_star"], bundle.selection["pi_h"]
+    record = {
+        "task": task, "algorithm": algorithm, "human": human, "scale": scale_label,
+        "algorithm_style": {"label": ALGORITHMS[algorithm].label, "colour": ALGORITHMS[algorithm].colour},
+        "settings": {**settings, "algorithm_config": to_jsonable(learner.config), "seed": seed},
+        "human_model": {"source": source, "parameters": human_config.parameters, "fitted": fitted,
+                        "gate": to_jsonable(getattr(supervisor, "gate", None))},
+        "experts": {"dir": expert_dir, "pi_star_step": star["step"],
+                    "pi_star_test_success": star.get("test_success_rate"), "pi_h_step": human_policy["step"],
+                    "pi_h_test_success": human_policy.get("test_success_rate")},
+        "demos": demo_provenance(demos),
+        "protocol": RUN_PROTOCOL,
+        **provenance(),
+    }
+    log(f"[run] {task} / {algorithm} / {source} / seed {seed}: {run_config.total_steps} env steps, "
+        f"{demo_data.num_episodes} demos -> {out_dir}")
+
+    def end_tables(takeover_log, policy):
+        return {"takeover_points.csv": takeover_points(takeover_log, bundle, policy)}
+
+    loop = InteractiveLoop(env, eval_env, learner, supervisor, run_config, out_dir, seed=seed,
+                           record=record, source=source, log=log, end_tables=end_tables)
+    rows = loop.run()
+    last = rows[-1]
+    log(f"[run] done: success {last['success_rate']:.0%} at step {last['env_step']}, {last['interventions']} "
+        f"takeovers ({last['intervention_steps']} steps), {last['wall_s']:.0f} s")
+    return rows
