@@ -359,6 +359,7 @@ def kill_at(prefix: str):
     return log
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))
 def test_contract_on_the_point_mass(name, tmp_path):
     """Finite losses, metrics in the schema, same seed same numbers, and an interrupted run resumes to them."""
@@ -384,6 +385,7 @@ def test_contract_on_the_point_mass(name, tmp_path):
     assert resumed.rows[0]["env_step"] == 0 and len(resumed.rows) == 4
 
 
+@pytest.mark.slow
 def test_a_run_killed_with_sigkill_resumes_to_the_same_numbers(tmp_path):
     """SIGKILL at an arbitrary moment after the first checkpoint; the rerun continues from state.pkl."""
     import signal

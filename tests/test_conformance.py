@@ -64,6 +64,7 @@ def replay_with_robosuite_alone(path) -> list[dict]:
     return results
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "task, action_mode, episodes",
     [("lift", "osc_pose", 2), ("lift", "position", 1), ("can", "osc_pose", 1), ("square", "osc_pose", 1)],

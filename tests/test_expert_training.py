@@ -23,6 +23,7 @@ from steerbench.runs.evaluation import discounted_returns
 from conftest import TINY_SAC, quiet, tiny_config
 
 
+@pytest.mark.slow
 def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained_point_mass):
     trained = trained_point_mass
     out, rows = trained
@@ -39,6 +40,7 @@ def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained_poin
         assert -0.05 <= row["q_mean"] <= 1.05, row
 
 
+@pytest.mark.slow
 def test_eval_csv_and_checkpoints_are_written(trained_point_mass):
     trained = trained_point_mass
     out, rows = trained
@@ -55,6 +57,7 @@ def test_eval_csv_and_checkpoints_are_written(trained_point_mass):
     assert not list(out.glob("**/*.tmp"))
 
 
+@pytest.mark.slow
 def test_killed_run_resumes_to_the_same_result(tmp_path):
     config = tiny_config(total_steps=1000, eval_every=500)
     reference = ExpertTrainer(PointMassEnv(), point_mass_demos(5), config, tmp_path / "a", log=quiet)
@@ -99,6 +102,7 @@ def test_selection_picks_the_best_and_the_in_band_checkpoint_closest_to_60_perce
     assert json.loads((tmp_path / "selected.json").read_text())["pi_star"]["checkpoint"] == "checkpoints/step_40.msgpack"
 
 
+@pytest.mark.slow
 def test_selected_checkpoints_are_measured_again_on_disjoint_test_seeds(trained_point_mass):
     trained = trained_point_mass
     out, rows = trained

@@ -11,6 +11,8 @@ import pytest
 
 from steerbench.data.demos import load_demos, read_env_args
 
+pytestmark = pytest.mark.slow  # each test runs Snakemake on a copy of the workflow
+
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
