@@ -56,6 +56,7 @@ nav:
       - Layout: layout.md
       - Benchmarks: benchmarks.md
       - Evaluation cost: benchmarks/evaluation_cost.md
+      - Paper-scale cost: benchmarks/paper_cost.md
       - Software and licenses: software.md
       - API reference: api.md
   - Lab notebook:
