@@ -1,0 +1,285 @@
+#!/usr/bin/env bash
+# A real one-node Slurm cluster on this machine, and a smoke subset of the DAG run through it with the
+# workflow's slurm profile (docs/cluster.md).  Needs root (apt-get, the daemons) and the executor plugin
+# (`pip install -e ".[slurm]"`) in the Python environment whose `snakemake` is on PATH.
+#
+#   benchmarks/slurm_local.sh            everything: install if missing, start the daemons, run the smoke
+#                                        targets through Slurm and locally (--cores 1), compare, stop
+#   benchmarks/slurm_local.sh start      install if missing, write slurm.conf, start munged/slurmctld/slurmd
+#   benchmarks/slurm_local.sh stop       stop the daemons this script started
+#   benchmarks/slurm_local.sh smoke      the two runs and the comparison, against daemons already started
+#
+# Environment: SLURM_LOCAL_DIR (config, state and daemon logs; default /tmp/steerbench-slurm),
+# SLURM_LOCAL_WORK (the two run folders; default a fresh folder under SLURM_LOCAL_DIR),
+# SLURM_LOCAL_NICE (niceness of slurmd, so of every job, and of the local run; default 10).
+# Exit status 3: the cluster could not be set up here (no root, no apt, a daemon did not start) -- the
+# pytest wrapper (tests/test_slurm.py) skips on it; any other non-zero status is a real failure.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+DIR="${SLURM_LOCAL_DIR:-/tmp/steerbench-slurm}"
+NICE="${SLURM_LOCAL_NICE:-10}"
+export SLURM_CONF="$DIR/slurm.conf"
+NODE="$(hostname -s)"
+SCALE=smoke
+TARGETS=(
+    "results/$SCALE/demos/lift.hdf5"
+    "results/$SCALE/experts/lift/selected.json"
+    "results/$SCALE/runs/lift/steer/stagnation/seed0/metrics.csv"
+)
+# Lift only, so fit_humans waits for one task's panel, not three: 6 jobs.
+CONFIG=(scale="$SCALE" "tasks=[lift]")
+
+log() { printf '[slurm_local %(%H:%M:%S)T] %s\n' -1 "$*" >&2; }
+cannot() { log "cannot set up Slurm here: $*"; exit 3; }
+
+install_packages() {
+    local missing=()
+    command -v slurmctld >/dev/null || missing+=(slurmctld)
+    command -v slurmd >/dev/null || missing+=(slurmd)
+    command -v sbatch >/dev/null || missing+=(slurm-client)
+    command -v munged >/dev/null || missing+=(munge)
+    [ ${#missing[@]} -eq 0 ] && return 0
+    [ "$(id -u)" -eq 0 ] || cannot "missing ${missing[*]} and not root"
+    command -v apt-get >/dev/null || cannot "missing ${missing[*]} and no apt-get"
+    log "installing slurm-wlm munge (missing: ${missing[*]})"
+    { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge; } \
+        >"$DIR/apt.log" 2>&1 || cannot "apt-get install failed (see $DIR/apt.log)"
+}
+
+write_conf() {
+    local mem_kb real_mb topology
+    mem_kb=$(awk '/^MemTotal:/ {print $2}' /proc/meminfo)
+    real_mb=$((mem_kb / 1024 * 85 / 100))   # a margin below the machine's, so slurmd never finds less
+    # CPUs, sockets, cores and threads as slurmd sees them (else it reports "reconfigured" boundaries).
+    topology=$(slurmd -C 2>/dev/null | head -1 | tr ' ' '\n' | grep -E '^(CPUs|Boards|SocketsPerBoard|CoresPerSocket|ThreadsPerCore)=' | tr '\n' ' ')
+    [ -n "$topology" ] || topology="CPUs=$(nproc)"
+    rm -rf "$DIR/state" "$DIR/spool" "$DIR/log"   # a fresh cluster each start: job ids from 1, empty logs
+    mkdir -p "$DIR/state" "$DIR/spool" "$DIR/log"
+    cat >"$SLURM_CONF" <<EOF
+# Written by benchmarks/slurm_local.sh: one node, this machine, no accounting database.
+ClusterName=steerbench
+SlurmctldHost=$NODE(127.0.0.1)
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+CredType=cred/munge
+MpiDefault=none
+SwitchType=switch/none
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core_Memory
+SchedulerType=sched/backfill
+PropagatePrioProcess=0
+ReturnToService=2
+# No slurmdbd: sacct has nothing to ask, so the plugin polls squeue, which needs finished jobs kept for
+# at least 3x its first status interval (profile slurm-test) -- 10 minutes here.
+AccountingStorageType=accounting_storage/none
+JobAcctGatherType=jobacct_gather/none
+MinJobAge=600
+# One line per finished job (id, name, state, node, start, end): the record that the jobs ran here.
+JobCompType=jobcomp/filetxt
+JobCompLoc=$DIR/log/jobcomp.txt
+StateSaveLocation=$DIR/state
+SlurmdSpoolDir=$DIR/spool
+SlurmctldPidFile=$DIR/slurmctld.pid
+SlurmdPidFile=$DIR/slurmd.pid
+SlurmctldLogFile=$DIR/log/slurmctld.log
+SlurmdLogFile=$DIR/log/slurmd.log
+SlurmctldDebug=info
+SlurmdDebug=info
+SlurmctldTimeout=60
+SlurmdTimeout=60
+InactiveLimit=0
+KillWait=30
+NodeName=$NODE NodeAddr=127.0.0.1 ${topology}RealMemory=$real_mb State=UNKNOWN
+PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
+EOF
+    log "wrote $SLURM_CONF (node $NODE: ${topology}RealMemory=$real_mb)"
+}
+
+started() { [ -f "$DIR/started" ] && grep -qx "$1" "$DIR/started"; }
+
+start_munge() {
+    if munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1; then
+        log "munged already running"
+        return 0
+    fi
+    [ -f /etc/munge/munge.key ] || { [ -x /usr/sbin/mungekey ] && mungekey --create >/dev/null 2>&1; } \
+        || cannot "no /etc/munge/munge.key"
+    mkdir -p /run/munge /var/log/munge /var/lib/munge
+    chown munge:munge /run/munge /var/log/munge /var/lib/munge /etc/munge/munge.key 2>/dev/null || true
+    chmod 0755 /run/munge
+    runuser -u munge -- /usr/sbin/munged --pid-file=/run/munge/munged.pid >"$DIR/log/munged.out" 2>&1 \
+        || cannot "munged did not start ($(cat "$DIR/log/munged.out"))"
+    echo munged >>"$DIR/started"
+    for _ in $(seq 20); do
+        munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1 && return 0
+        sleep 0.5
+    done
+    cannot "munged does not answer"
+}
+
+start() {
+    mkdir -p "$DIR"
+    install_packages
+    [ "$(id -u)" -eq 0 ] || cannot "the daemons need root"
+    if [ -f "$DIR/slurmctld.pid" ] && kill -0 "$(cat "$DIR/slurmctld.pid")" 2>/dev/null; then
+        cannot "a slurmctld from $DIR is already running (benchmarks/slurm_local.sh stop)"
+    fi
+    : >"$DIR/started"
+    write_conf
+    start_munge
+    slurmctld -f "$SLURM_CONF" || cannot "slurmctld did not start (see $DIR/log/slurmctld.log)"
+    echo slurmctld >>"$DIR/started"
+    # Every job is slurmd's child: niced here, so the jobs are too (PropagatePrioProcess=0).
+    nice -n "$NICE" slurmd -f "$SLURM_CONF" || cannot "slurmd did not start (see $DIR/log/slurmd.log)"
+    echo slurmd >>"$DIR/started"
+    local state=""
+    for _ in $(seq 60); do
+        state=$(sinfo -h -N -n "$NODE" -o %t 2>/dev/null || true)
+        [ "$state" = idle ] && break
+        sleep 1
+    done
+    [ "$state" = idle ] || cannot "node $NODE is '${state:-not answering}', not idle, after 60 s (see $DIR/log)"
+    log "cluster up: $(sinfo -h -o '%P %a %D %t %c CPUs %m MB' | head -1)"
+}
+
+stop_pidfile() {
+    local name=$1 pidfile=$2 pid
+    started "$name" || return 0
+    [ -f "$pidfile" ] || return 0
+    pid=$(cat "$pidfile")
+    if kill -0 "$pid" 2>/dev/null; then
+        kill "$pid" 2>/dev/null || true
+        for _ in $(seq 20); do kill -0 "$pid" 2>/dev/null || break; sleep 0.5; done
+        if kill -0 "$pid" 2>/dev/null; then kill -9 "$pid" 2>/dev/null || true; fi
+    fi
+    log "stopped $name ($pid)"
+}
+
+stop() {
+    [ -f "$DIR/started" ] || return 0
+    stop_pidfile slurmd "$DIR/slurmd.pid"
+    stop_pidfile slurmctld "$DIR/slurmctld.pid"
+    stop_pidfile munged /run/munge/munged.pid
+    rm -f "$DIR/started"
+}
+
+copy_workflow() {   # as tests/test_workflow.py's workdir fixture: results never land in the checkout
+    mkdir -p "$1"
+    cp "$ROOT/Snakefile" "$ROOT/config.yaml" "$1/"
+    cp -r "$ROOT/workflow" "$ROOT/experts" "$ROOT/shipped" "$1/"
+}
+
+elapsed_since() { python3 -c "import sys, time; print(f'{time.time() - float(sys.argv[1]):.0f}')" "$1"; }
+
+smoke() {
+    command -v snakemake >/dev/null || { log "no snakemake on PATH"; exit 1; }
+    python -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
+        || { log "the executor plugin is missing: pip install -e \".[slurm]\""; exit 1; }
+    sinfo -h >/dev/null 2>&1 || { log "no Slurm answers at $SLURM_CONF (benchmarks/slurm_local.sh start)"; exit 1; }
+    local work="${SLURM_LOCAL_WORK:-$(mktemp -d "$DIR/work.XXXX")}" t0 slurm_s local_s
+    copy_workflow "$work/slurm"
+    copy_workflow "$work/local"
+    log "work folders: $work/{slurm,local}"
+    export MUJOCO_GL="${MUJOCO_GL:-disable}"
+
+    log "through Slurm: snakemake --profile workflow/profiles/slurm --profile workflow/profiles/slurm-test"
+    t0=$(date +%s.%N)
+    (cd "$work/slurm" && snakemake --profile workflow/profiles/slurm --profile workflow/profiles/slurm-test \
+        --config "${CONFIG[@]}" -- "${TARGETS[@]}") >"$work/slurm.log" 2>&1 \
+        || { tail -40 "$work/slurm.log" >&2; log "the Slurm run failed (log: $work/slurm.log)"; exit 1; }
+    slurm_s=$(elapsed_since "$t0")
+    log "Slurm run: ${slurm_s} s"
+
+    log "locally: snakemake --cores 1"
+    t0=$(date +%s.%N)
+    (cd "$work/local" && nice -n "$NICE" snakemake --cores 1 --config "${CONFIG[@]}" -- "${TARGETS[@]}") \
+        >"$work/local.log" 2>&1 \
+        || { tail -40 "$work/local.log" >&2; log "the local run failed (log: $work/local.log)"; exit 1; }
+    local_s=$(elapsed_since "$t0")
+    log "local run: ${local_s} s"
+
+    python3 - "$work" "$DIR/log/jobcomp.txt" "$slurm_s" "$local_s" "$SCALE" <<'EOF'
+"""Did every job go through Slurm, and are the results the local run's?"""
+import json, re, sys
+from pathlib import Path
+
+import pandas as pd
+
+work, jobcomp, slurm_s, local_s, scale = Path(sys.argv[1]), Path(sys.argv[2]), *sys.argv[3:]
+failures = []
+
+# The plugin names each job after the workflow's run id and submits it with --comment "rule_<rule>_...";
+# slurm.log lists the Slurm job id of every submission.
+log = (work / "slurm.log").read_text()
+submitted = dict(re.findall(r"Job (\d+) has been submitted with SLURM jobid (\d+)", log))
+rules_run = re.findall(r"^(?:local)?rule (\w+):", log, re.M)
+local_rules = re.findall(r"^localrule (\w+):", log, re.M)
+print(f"Slurm run: {len(rules_run)} jobs ({', '.join(sorted(set(rules_run)))}), "
+      f"{len(submitted)} sbatch submissions, {len(local_rules)} run locally ({', '.join(local_rules) or 'none'})")
+if len(submitted) != len(rules_run) - len(local_rules) or not submitted:
+    failures.append(f"{len(rules_run) - len(local_rules)} cluster jobs but {len(submitted)} Slurm submissions")
+
+# Slurm's own record of them: one line per finished job in the jobcomp file (no accounting database).
+records = {}
+if jobcomp.exists():
+    for line in jobcomp.read_text().splitlines():
+        fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
+        if fields.get("JobId") in submitted.values():
+            records[fields["JobId"]] = fields
+for jobid in submitted.values():
+    r = records.get(jobid)
+    if r is None:
+        failures.append(f"Slurm job {jobid} is not in {jobcomp}")
+    elif r.get("JobState") != "COMPLETED":
+        failures.append(f"Slurm job {jobid} ended {r.get('JobState')}")
+for jobid in sorted(records, key=int):
+    r = records[jobid]
+    print(f"  slurm job {jobid}: {r.get('JobState')} on {r.get('NodeList')} "
+          f"{r.get('StartTime')} .. {r.get('EndTime')} cpus={r.get('ProcCnt')}")
+
+def table(path, drop):
+    frame = pd.read_csv(path)
+    return frame.drop(columns=[c for c in frame.columns if c in drop])
+
+checks = {
+    f"results/{scale}/runs/lift/steer/stagnation/seed0/metrics.csv": {"wall_s"},
+    f"results/{scale}/experts/lift/eval.csv": {"wall_s"},
+}
+for rel, drop in checks.items():
+    a, b = table(work / "slurm" / rel, drop), table(work / "local" / rel, drop)
+    same = a.shape == b.shape and list(a.columns) == list(b.columns) and a.equals(b)
+    print(f"  {rel}: {len(a)} rows x {a.shape[1]} columns (without {', '.join(sorted(drop))}): "
+          f"{'identical' if same else 'DIFFERENT'}")
+    if not same:
+        failures.append(f"{rel} differs between the Slurm and the local run")
+
+sel = f"results/{scale}/experts/lift/selected.json"
+a, b = (json.loads((work / side / sel).read_text()) for side in ("slurm", "local"))
+same = all(a[k] == b[k] for k in ("pi_star", "pi_h"))
+print(f"  {sel} (pi_star, pi_h): {'identical' if same else 'DIFFERENT'}")
+if not same:
+    failures.append(f"{sel} differs")
+
+print(f"wall time: Slurm {slurm_s} s, local (--cores 1) {local_s} s")
+if failures:
+    print("FAILED:\n  " + "\n  ".join(failures))
+    sys.exit(1)
+print("OK: every job ran through Slurm and the results equal the local run's")
+EOF
+}
+
+case "${1:-all}" in
+    start) start ;;
+    stop) stop ;;
+    smoke) smoke ;;
+    all)
+        trap stop EXIT
+        start
+        smoke
+        ;;
+    *) echo "usage: $0 [all|start|stop|smoke]" >&2; exit 2 ;;
+esac
