@@ -20,6 +20,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 DIR="${SLURM_LOCAL_DIR:-/tmp/steerbench-slurm}"
 NICE="${SLURM_LOCAL_NICE:-10}"
 export SLURM_CONF="$DIR/slurm.conf"
+ETC_CONF=/etc/slurm/slurm.conf
 NODE="$(hostname -s)"
 SCALE=smoke
 TARGETS=(
@@ -97,6 +98,16 @@ NodeName=$NODE NodeAddr=127.0.0.1 ${topology}RealMemory=$real_mb State=UNKNOWN
 PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF
     log "wrote $SLURM_CONF (node $NODE: ${topology}RealMemory=$real_mb)"
+    # The jobstep plugin drops every SLURM_* variable (SLURM_CONF too) before its srun inside the job,
+    # so srun reads the default path: link it to this file, unless another cluster's config is there.
+    if [ -e "$ETC_CONF" ] || [ -L "$ETC_CONF" ]; then
+        [ "$(readlink "$ETC_CONF" 2>/dev/null)" = "$SLURM_CONF" ] \
+            || cannot "$ETC_CONF exists and is not this script's link (another cluster's config?)"
+    else
+        mkdir -p "$(dirname "$ETC_CONF")"
+        ln -s "$SLURM_CONF" "$ETC_CONF"
+        echo link >>"$DIR/started"
+    fi
 }
 
 started() { [ -f "$DIR/started" ] && grep -qx "$1" "$DIR/started"; }
@@ -164,6 +175,10 @@ stop() {
     stop_pidfile slurmd "$DIR/slurmd.pid"
     stop_pidfile slurmctld "$DIR/slurmctld.pid"
     stop_pidfile munged /run/munge/munged.pid
+    if started link && [ "$(readlink "$ETC_CONF" 2>/dev/null)" = "$SLURM_CONF" ]; then
+        rm -f "$ETC_CONF"
+        log "removed the link $ETC_CONF"
+    fi
     rm -f "$DIR/started"
 }
 
@@ -212,25 +227,30 @@ import pandas as pd
 work, jobcomp, slurm_s, local_s, scale = Path(sys.argv[1]), Path(sys.argv[2]), *sys.argv[3:]
 failures = []
 
-# The plugin names each job after the workflow's run id and submits it with --comment "rule_<rule>_...";
-# slurm.log lists the Slurm job id of every submission.
+# slurm.log names the Slurm job id and the plugin's log of every submission, and each finished job's rule.
 log = (work / "slurm.log").read_text()
-submitted = dict(re.findall(r"Job (\d+) has been submitted with SLURM jobid (\d+)", log))
-rules_run = re.findall(r"^(?:local)?rule (\w+):", log, re.M)
-local_rules = re.findall(r"^localrule (\w+):", log, re.M)
-print(f"Slurm run: {len(rules_run)} jobs ({', '.join(sorted(set(rules_run)))}), "
-      f"{len(submitted)} sbatch submissions, {len(local_rules)} run locally ({', '.join(local_rules) or 'none'})")
-if len(submitted) != len(rules_run) - len(local_rules) or not submitted:
-    failures.append(f"{len(rules_run) - len(local_rules)} cluster jobs but {len(submitted)} Slurm submissions")
+submitted = {job: (slurm_id, Path(slurm_log)) for job, slurm_id, slurm_log in re.findall(
+    r"Job (\d+) has been submitted with SLURM jobid (\d+) \(log: (.*?)\)\.", log)}
+finished = dict(re.findall(r"Finished jobid: (\d+) \(Rule: (\w+)\)", log))
+total = re.findall(r"(\d+) of (\d+) steps \(100%\) done", log)
+print(f"Slurm run: {len(finished)} jobs finished, {len(submitted)} submitted with sbatch")
+if not total or len(finished) != int(total[-1][1]):
+    failures.append("the Slurm run did not finish all its jobs")
+for job, rule in sorted(finished.items(), key=lambda kv: int(kv[0])):
+    if job not in submitted:
+        failures.append(f"job {job} ({rule}) finished without a Slurm submission")
+    elif not submitted[job][1].exists():
+        failures.append(f"job {job} ({rule}): no plugin log {submitted[job][1]}")
+rule_of = {slurm_id: finished.get(job, "?") for job, (slurm_id, _) in submitted.items()}
 
 # Slurm's own record of them: one line per finished job in the jobcomp file (no accounting database).
 records = {}
 if jobcomp.exists():
     for line in jobcomp.read_text().splitlines():
         fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
-        if fields.get("JobId") in submitted.values():
+        if fields.get("JobId") in rule_of:
             records[fields["JobId"]] = fields
-for jobid in submitted.values():
+for jobid in rule_of:
     r = records.get(jobid)
     if r is None:
         failures.append(f"Slurm job {jobid} is not in {jobcomp}")
@@ -238,8 +258,13 @@ for jobid in submitted.values():
         failures.append(f"Slurm job {jobid} ended {r.get('JobState')}")
 for jobid in sorted(records, key=int):
     r = records[jobid]
-    print(f"  slurm job {jobid}: {r.get('JobState')} on {r.get('NodeList')} "
-          f"{r.get('StartTime')} .. {r.get('EndTime')} cpus={r.get('ProcCnt')}")
+    print(f"  Slurm job {jobid:>3} {rule_of[jobid]:<14} {r.get('JobState')} on {r.get('NodeList')}, "
+          f"{r.get('StartTime')} .. {r.get('EndTime')[11:]}, {r.get('Tres')}")
+
+from datetime import datetime
+busy = sum((datetime.fromisoformat(r["EndTime"]) - datetime.fromisoformat(r["StartTime"])).total_seconds()
+           for r in records.values())
+print(f"  {busy:.0f} s inside the Slurm jobs (start to end, summed)")
 
 def table(path, drop):
     frame = pd.read_csv(path)

@@ -7,7 +7,7 @@ latency-wait: 5          # one machine, one file system: outputs are there when 
 # finished job for MinJobAge (600 s in the script's slurm.conf, above 3x the first status interval).
 slurm-no-account: true
 slurm-status-command: squeue
-slurm-init-seconds-before-status-checks: 10
+slurm-init-seconds-before-status-checks: 5   # then +10 s per check with nothing finished (the plugin)
 slurm-keep-successful-logs: true   # .snakemake/slurm_logs/: one log per Slurm job, kept as evidence
 # The smoke scale's resources (config.yaml) fit this node already (4000 MB, 10 min); asked smaller and
 # longer here so that two jobs fit a smaller machine too and a loaded one does not hit the time limit.
