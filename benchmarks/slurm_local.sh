@@ -4,13 +4,15 @@
 # (`pip install -e ".[slurm]"`) in the Python environment whose `snakemake` is on PATH.
 #
 #   benchmarks/slurm_local.sh            everything: install if missing, start the daemons, run the smoke
-#                                        targets through Slurm and locally (--cores 1), compare, stop
+#                                        targets through Slurm (slurm profile) and locally (--cores 1), the
+#                                        Lift expert through the gpu profile, compare, stop (also on failure)
 #   benchmarks/slurm_local.sh start      install if missing, write slurm.conf, start munged/slurmctld/slurmd
 #   benchmarks/slurm_local.sh stop       stop the daemons this script started
-#   benchmarks/slurm_local.sh smoke      the two runs and the comparison, against daemons already started
+#   benchmarks/slurm_local.sh smoke      the three runs and the comparison (benchmarks/slurm_local_check.py),
+#                                        against daemons already started
 #
 # Environment: SLURM_LOCAL_DIR (config, state and daemon logs; default /tmp/steerbench-slurm),
-# SLURM_LOCAL_WORK (the two run folders; default a fresh folder under SLURM_LOCAL_DIR),
+# SLURM_LOCAL_WORK (the run folders slurm/, gpu/, local/; default a fresh folder under SLURM_LOCAL_DIR),
 # SLURM_LOCAL_NICE (niceness of slurmd, so of every job, and of the local run; default 10).
 # Exit status 3: the cluster could not be set up here (no root, no apt, a daemon did not start) -- the
 # pytest wrapper (tests/test_slurm.py) skips on it; any other non-zero status is a real failure.
@@ -94,9 +96,13 @@ SlurmctldTimeout=60
 SlurmdTimeout=60
 InactiveLimit=0
 KillWait=30
-NodeName=$NODE NodeAddr=127.0.0.1 ${topology}RealMemory=$real_mb State=UNKNOWN
+# One pretend GPU (a count, no device file): enough for the gpu profile's --gres=gpu:1 to be scheduled;
+# the job sees no CUDA device, so JAX runs on the CPU.
+GresTypes=gpu
+NodeName=$NODE NodeAddr=127.0.0.1 ${topology}RealMemory=$real_mb Gres=gpu:1 State=UNKNOWN
 PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF
+    echo "NodeName=$NODE Name=gpu File=/dev/null" >"$DIR/gres.conf"
     log "wrote $SLURM_CONF (node $NODE: ${topology}RealMemory=$real_mb)"
     # The jobstep plugin drops every SLURM_* variable (SLURM_CONF too) before its srun inside the job,
     # so srun reads the default path: link it to this file, unless another cluster's config is there.
@@ -190,111 +196,44 @@ copy_workflow() {   # as tests/test_workflow.py's workdir fixture: results never
 
 elapsed_since() { python3 -c "import sys, time; print(f'{time.time() - float(sys.argv[1]):.0f}')" "$1"; }
 
+run_slurm() {   # NAME PROFILE TARGET...: one Slurm run in $work/NAME, its wall time in $work/NAME.seconds
+    local name=$1 profile=$2 t0
+    shift 2
+    log "$name: snakemake --profile workflow/profiles/$profile --profile workflow/profiles/slurm-test -- $*"
+    t0=$(date +%s.%N)
+    (cd "$work/$name" && snakemake --profile "workflow/profiles/$profile" --profile workflow/profiles/slurm-test \
+        --config "${CONFIG[@]}" -- "$@") >"$work/$name.log" 2>&1 \
+        || { tail -40 "$work/$name.log" >&2; log "the $name run failed (log: $work/$name.log)"; exit 1; }
+    elapsed_since "$t0" >"$work/$name.seconds"
+    log "$name run: $(cat "$work/$name.seconds") s"
+}
+
 smoke() {
     command -v snakemake >/dev/null || { log "no snakemake on PATH"; exit 1; }
-    python -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
+    python3 -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
         || { log "the executor plugin is missing: pip install -e \".[slurm]\""; exit 1; }
     sinfo -h >/dev/null 2>&1 || { log "no Slurm answers at $SLURM_CONF (benchmarks/slurm_local.sh start)"; exit 1; }
-    local work="${SLURM_LOCAL_WORK:-$(mktemp -d "$DIR/work.XXXX")}" t0 slurm_s local_s
-    copy_workflow "$work/slurm"
-    copy_workflow "$work/local"
-    log "work folders: $work/{slurm,local}"
+    work="${SLURM_LOCAL_WORK:-$(mktemp -d "$DIR/work.XXXX")}"
+    local name t0
+    for name in slurm gpu local; do copy_workflow "$work/$name"; done
+    log "work folders: $work/{slurm,gpu,local}"
     export MUJOCO_GL="${MUJOCO_GL:-disable}"
 
-    log "through Slurm: snakemake --profile workflow/profiles/slurm --profile workflow/profiles/slurm-test"
-    t0=$(date +%s.%N)
-    (cd "$work/slurm" && snakemake --profile workflow/profiles/slurm --profile workflow/profiles/slurm-test \
-        --config "${CONFIG[@]}" -- "${TARGETS[@]}") >"$work/slurm.log" 2>&1 \
-        || { tail -40 "$work/slurm.log" >&2; log "the Slurm run failed (log: $work/slurm.log)"; exit 1; }
-    slurm_s=$(elapsed_since "$t0")
-    log "Slurm run: ${slurm_s} s"
+    # The slurm profile (CPUs) on the smoke targets; the gpu profile on the expert alone (demos, expert),
+    # so that its --gres=gpu:1 meets Slurm too (the node's pretend GPU).
+    run_slurm slurm slurm "${TARGETS[@]}"
+    run_slurm gpu gpu "results/$SCALE/experts/lift/selected.json"
+    squeue --states=all -h -o '%i|%b' >"$work/squeue.txt"   # GRES per job (finished ones kept MinJobAge)
 
-    log "locally: snakemake --cores 1"
+    log "local: nice -n $NICE snakemake --cores 1 -- ${TARGETS[*]}"
     t0=$(date +%s.%N)
     (cd "$work/local" && nice -n "$NICE" snakemake --cores 1 --config "${CONFIG[@]}" -- "${TARGETS[@]}") \
         >"$work/local.log" 2>&1 \
         || { tail -40 "$work/local.log" >&2; log "the local run failed (log: $work/local.log)"; exit 1; }
-    local_s=$(elapsed_since "$t0")
-    log "local run: ${local_s} s"
+    elapsed_since "$t0" >"$work/local.seconds"
+    log "local run: $(cat "$work/local.seconds") s"
 
-    python3 - "$work" "$DIR/log/jobcomp.txt" "$slurm_s" "$local_s" "$SCALE" <<'EOF'
-"""Did every job go through Slurm, and are the results the local run's?"""
-import json, re, sys
-from pathlib import Path
-
-import pandas as pd
-
-work, jobcomp, slurm_s, local_s, scale = Path(sys.argv[1]), Path(sys.argv[2]), *sys.argv[3:]
-failures = []
-
-# slurm.log names the Slurm job id and the plugin's log of every submission, and each finished job's rule.
-log = (work / "slurm.log").read_text()
-submitted = {job: (slurm_id, Path(slurm_log)) for job, slurm_id, slurm_log in re.findall(
-    r"Job (\d+) has been submitted with SLURM jobid (\d+) \(log: (.*?)\)\.", log)}
-finished = dict(re.findall(r"Finished jobid: (\d+) \(Rule: (\w+)\)", log))
-total = re.findall(r"(\d+) of (\d+) steps \(100%\) done", log)
-print(f"Slurm run: {len(finished)} jobs finished, {len(submitted)} submitted with sbatch")
-if not total or len(finished) != int(total[-1][1]):
-    failures.append("the Slurm run did not finish all its jobs")
-for job, rule in sorted(finished.items(), key=lambda kv: int(kv[0])):
-    if job not in submitted:
-        failures.append(f"job {job} ({rule}) finished without a Slurm submission")
-    elif not submitted[job][1].exists():
-        failures.append(f"job {job} ({rule}): no plugin log {submitted[job][1]}")
-rule_of = {slurm_id: finished.get(job, "?") for job, (slurm_id, _) in submitted.items()}
-
-# Slurm's own record of them: one line per finished job in the jobcomp file (no accounting database).
-records = {}
-if jobcomp.exists():
-    for line in jobcomp.read_text().splitlines():
-        fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
-        if fields.get("JobId") in rule_of:
-            records[fields["JobId"]] = fields
-for jobid in rule_of:
-    r = records.get(jobid)
-    if r is None:
-        failures.append(f"Slurm job {jobid} is not in {jobcomp}")
-    elif r.get("JobState") != "COMPLETED":
-        failures.append(f"Slurm job {jobid} ended {r.get('JobState')}")
-for jobid in sorted(records, key=int):
-    r = records[jobid]
-    print(f"  Slurm job {jobid:>3} {rule_of[jobid]:<14} {r.get('JobState')} on {r.get('NodeList')}, "
-          f"{r.get('StartTime')} .. {r.get('EndTime')[11:]}, {r.get('Tres')}")
-
-from datetime import datetime
-busy = sum((datetime.fromisoformat(r["EndTime"]) - datetime.fromisoformat(r["StartTime"])).total_seconds()
-           for r in records.values())
-print(f"  {busy:.0f} s inside the Slurm jobs (start to end, summed)")
-
-def table(path, drop):
-    frame = pd.read_csv(path)
-    return frame.drop(columns=[c for c in frame.columns if c in drop])
-
-checks = {
-    f"results/{scale}/runs/lift/steer/stagnation/seed0/metrics.csv": {"wall_s"},
-    f"results/{scale}/experts/lift/eval.csv": {"wall_s"},
-}
-for rel, drop in checks.items():
-    a, b = table(work / "slurm" / rel, drop), table(work / "local" / rel, drop)
-    same = a.shape == b.shape and list(a.columns) == list(b.columns) and a.equals(b)
-    print(f"  {rel}: {len(a)} rows x {a.shape[1]} columns (without {', '.join(sorted(drop))}): "
-          f"{'identical' if same else 'DIFFERENT'}")
-    if not same:
-        failures.append(f"{rel} differs between the Slurm and the local run")
-
-sel = f"results/{scale}/experts/lift/selected.json"
-a, b = (json.loads((work / side / sel).read_text()) for side in ("slurm", "local"))
-same = all(a[k] == b[k] for k in ("pi_star", "pi_h"))
-print(f"  {sel} (pi_star, pi_h): {'identical' if same else 'DIFFERENT'}")
-if not same:
-    failures.append(f"{sel} differs")
-
-print(f"wall time: Slurm {slurm_s} s, local (--cores 1) {local_s} s")
-if failures:
-    print("FAILED:\n  " + "\n  ".join(failures))
-    sys.exit(1)
-print("OK: every job ran through Slurm and the results equal the local run's")
-EOF
+    python3 "$ROOT/benchmarks/slurm_local_check.py" "$work" "$DIR/log/jobcomp.txt" "$SCALE"
 }
 
 case "${1:-all}" in

@@ -11,8 +11,10 @@ rerun-incomplete: true
 keep-incomplete: true   # a killed expert keeps its partial eval.csv; the rerun resumes from state.pkl
 keep-going: true
 printshellcmds: true
+# The GPU is the plugin's `gres` resource (sbatch --gres=gpu:1): the plugin refuses --gres in slurm_extra
+# (a WorkflowError at submission, after which Snakemake 9 hung instead of exiting; docs/cluster.md).
 set-resources:
   expert:
-    slurm_extra: "'--gres=gpu:1'"
+    gres: "gpu:1"
   run:
-    slurm_extra: "'--gres=gpu:1'"
+    gres: "gpu:1"

@@ -9,12 +9,5 @@ slurm-no-account: true
 slurm-status-command: squeue
 slurm-init-seconds-before-status-checks: 5   # then +10 s per check with nothing finished (the plugin)
 slurm-keep-successful-logs: true   # .snakemake/slurm_logs/: one log per Slurm job, kept as evidence
-# The smoke scale's resources (config.yaml) fit this node already (4000 MB, 10 min); asked smaller and
-# longer here so that two jobs fit a smaller machine too and a loaded one does not hit the time limit.
-set-resources:
-  demos: {mem_mb: 2000, runtime: 30}
-  expert: {mem_mb: 2000, runtime: 30}
-  panel: {mem_mb: 2000, runtime: 30}
-  human_signals: {mem_mb: 2000, runtime: 30}
-  fit_humans: {mem_mb: 2000, runtime: 30}
-  run: {mem_mb: 2000, runtime: 30}
+# No set-resources: the smoke scale's own (config.yaml: 4000 MB, 10 min, one CPU per job) fit the node,
+# and a set-resources here would replace the gpu profile's whole block (profiles merge per top-level key).

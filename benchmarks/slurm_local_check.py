@@ -1,0 +1,110 @@
+"""benchmarks/slurm_local.sh's check: did every job go through Slurm, and are the results the local run's?
+
+    python benchmarks/slurm_local_check.py WORK JOBCOMP SCALE
+
+WORK holds the runs slurm/ (slurm profile, the smoke targets), gpu/ (gpu profile, the Lift expert) and
+local/ (--cores 1, the smoke targets), each with NAME.log and NAME.seconds beside it, and squeue.txt
+(`squeue --states=all -o '%i|%b'`: each Slurm job's GRES).  JOBCOMP is Slurm's jobcomp/filetxt record.
+Prints one line per Slurm job and per compared file; exits 1 on any failure.
+"""
+
+import json
+import re
+import sys
+from datetime import datetime
+from pathlib import Path
+
+import pandas as pd
+
+TRAINING_RULES = {"expert", "run"}  # the rules the gpu profile gives a GPU
+
+
+def slurm_jobs(log_text, failures, name):
+    """{Slurm job id: rule} of a run, from the plugin's submission lines and Snakemake's finished lines."""
+    submitted = {job: (slurm_id, Path(slurm_log)) for job, slurm_id, slurm_log in re.findall(
+        r"Job (\d+) has been submitted with SLURM jobid (\d+) \(log: (.*?)\)\.", log_text)}
+    finished = dict(re.findall(r"Finished jobid: (\d+) \(Rule: (\w+)\)", log_text))
+    total = re.findall(r"(\d+) of (\d+) steps \(100%\) done", log_text)
+    if not total or len(finished) != int(total[-1][1]):
+        failures.append(f"{name}: the run did not finish all its jobs")
+    for job, rule in finished.items():
+        if job not in submitted:
+            failures.append(f"{name}: job {job} ({rule}) finished without a Slurm submission")
+        elif not submitted[job][1].exists():
+            failures.append(f"{name}: job {job} ({rule}) has no plugin log {submitted[job][1]}")
+    return {slurm_id: finished.get(job, "?") for job, (slurm_id, _) in submitted.items()}
+
+
+def jobcomp_records(path):
+    records = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
+            records[fields.get("JobId")] = fields
+    return records
+
+
+def table(path, drop):
+    frame = pd.read_csv(path)
+    return frame.drop(columns=[c for c in frame.columns if c in drop])
+
+
+def main(work, jobcomp, scale):
+    failures = []
+    records = jobcomp_records(jobcomp)
+    gres = dict(line.split("|", 1) for line in (work / "squeue.txt").read_text().split())
+    for name in ("slurm", "gpu"):
+        rule_of = slurm_jobs((work / f"{name}.log").read_text(), failures, name)
+        print(f"{name} profile: {len(rule_of)} jobs, each submitted with sbatch, "
+              f"{float((work / f'{name}.seconds').read_text()):.0f} s wall")
+        busy = 0.0
+        for jobid, rule in sorted(rule_of.items(), key=lambda kv: int(kv[0])):
+            r = records.get(jobid)
+            if r is None:
+                failures.append(f"{name}: Slurm job {jobid} ({rule}) is not in {jobcomp}")
+                continue
+            if r.get("JobState") != "COMPLETED":
+                failures.append(f"{name}: Slurm job {jobid} ({rule}) ended {r.get('JobState')}")
+            start, end = (datetime.fromisoformat(r[k]) for k in ("StartTime", "EndTime"))
+            busy += (end - start).total_seconds()
+            job_gres = gres.get(jobid, "?")
+            wants_gpu = name == "gpu" and rule in TRAINING_RULES
+            if ("gpu" in job_gres) != wants_gpu:
+                failures.append(f"{name}: Slurm job {jobid} ({rule}) has GRES {job_gres}")
+            print(f"  Slurm job {jobid:>3} {rule:<14} {r['JobState']} on {r.get('NodeList')}, "
+                  f"{r['StartTime'][11:]}..{r['EndTime'][11:]} ({(end - start).total_seconds():.0f} s), "
+                  f"{r.get('Tres')}, gres {job_gres}")
+        print(f"  {busy:.0f} s inside the Slurm jobs (start to end, summed)")
+    print(f"local (--cores 1): {float((work / 'local.seconds').read_text()):.0f} s wall")
+
+    compared = [
+        ("slurm", f"results/{scale}/runs/lift/steer/stagnation/seed0/metrics.csv"),
+        ("slurm", f"results/{scale}/experts/lift/eval.csv"),
+        ("gpu", f"results/{scale}/experts/lift/eval.csv"),
+    ]
+    drop = {"wall_s"}  # the only wall-time column of either table
+    for name, rel in compared:
+        a, b = table(work / name / rel, drop), table(work / "local" / rel, drop)
+        same = list(a.columns) == list(b.columns) and a.equals(b)
+        print(f"  {name} vs local, {rel}: {len(a)} rows x {a.shape[1]} columns (without wall_s): "
+              f"{'identical' if same else 'DIFFERENT'}")
+        if not same:
+            failures.append(f"{rel} differs between the {name} and the local run")
+    rel = f"results/{scale}/experts/lift/selected.json"
+    local = json.loads((work / "local" / rel).read_text())
+    for name in ("slurm", "gpu"):
+        other = json.loads((work / name / rel).read_text())
+        same = all(other[k] == local[k] for k in ("pi_star", "pi_h"))
+        print(f"  {name} vs local, {rel} (pi_star, pi_h): {'identical' if same else 'DIFFERENT'}")
+        if not same:
+            failures.append(f"{rel} differs between the {name} and the local run")
+
+    if failures:
+        print("FAILED:\n  " + "\n  ".join(failures))
+        return 1
+    print("OK: every job ran through Slurm (GPU jobs with gres:gpu:1) and the results equal the local run's")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]))
