@@ -52,3 +52,21 @@ def trained_point_mass(tmp_path_factory):
     out = tmp_path_factory.mktemp("point_mass")
     rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=4000), out, log=quiet).run()
     return out, rows
+
+
+# -- the Slurm test (tests/test_slurm.py) runs only when asked for -----------------------------
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked `slurm` start a real Slurm and take minutes: skipped unless named on the command line
+    (`pytest tests/test_slurm.py`) or selected with `-m slurm`, so a plain `pytest` stays fast."""
+    from pathlib import Path
+
+    asked = "slurm" in (config.getoption("markexpr") or "") or any(
+        Path(str(arg).split("::")[0]).name == "test_slurm.py" for arg in config.args)
+    if asked:
+        return
+    skip = pytest.mark.skip(reason="a real Slurm run takes minutes: only with `pytest tests/test_slurm.py` "
+                                   "or `pytest -m slurm`")
+    for item in items:
+        if item.get_closest_marker("slurm") is not None:
+            item.add_marker(skip)

@@ -76,7 +76,7 @@ def test_the_gpu_profile_gives_a_gpu_to_the_training_rules_only():
 
     profile = yaml.safe_load((ROOT / "workflow/profiles/gpu/config.yaml").read_text())
     assert set(profile["set-resources"]) == {"expert", "run"}
-    assert all("gpu" in block["slurm_extra"] for block in profile["set-resources"].values())
+    assert all(block["gres"] == "gpu:1" for block in profile["set-resources"].values())  # not slurm_extra
     assert "default-resources" not in profile  # plotting and fitting never hold a GPU
 
 
