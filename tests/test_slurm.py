@@ -44,7 +44,7 @@ def test_the_gpu_profile_asks_for_gpus_as_the_plugin_allows():
 
 
 def test_the_plugin_accepts_the_profiles_slurm_extra():
-    validation = pytest.importorskip("snakemake_executor_plugin_slurm.validation",
+    validation = pytest.importorskip("snakemake_executor_plugin_slurm.validation", exc_type=ImportError,
                                      reason="the executor plugin is not installed (pip install -e \".[slurm]\")")
     from types import SimpleNamespace
 
