@@ -80,6 +80,7 @@ def test_smoke_targets_through_a_real_slurm_equal_a_local_run(tmp_path):
     out = result.stdout + result.stderr
     if result.returncode == CANNOT:
         pytest.skip("the Slurm daemons cannot start here: " + out.strip().splitlines()[-1])
+    print(result.stdout)  # the check's table of jobs and compared files (pytest -rP or -s shows it)
     assert result.returncode == 0, out[-5000:]
     assert "OK: every job ran through Slurm" in result.stdout, out[-5000:]
     for side in ("slurm", "gpu", "local"):
