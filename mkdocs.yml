@@ -41,6 +41,7 @@ nav:
       - Reproduction, Fig. 5, Fig. 10: reproduction.md
       - Statistics: statistics.md
       - Scales and clusters: scales.md
+      - Slurm, tested: cluster.md
   - Shipped results (lite):
       - What ships: ../shipped/README.md
       - Headline numbers: ../figures/headline.md
