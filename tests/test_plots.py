@@ -180,3 +180,15 @@ def test_intervention_rate_thirds_compare_the_start_and_the_end_of_training():
                         "intervening": [True, True, False, False, False, False, False, True, False]})
     thirds = intervention_rate_thirds(log, total_steps=9)
     assert thirds == pytest.approx({"first_third": 2 / 3, "last_third": 1 / 3, "ratio": 2.0})
+
+
+def test_a_task_without_an_expert_says_so_in_its_panel_and_the_footnote(tmp_path):
+    from steerbench.plots.run_curves import draw_run_curves, missing_runs_text, parse_run_name, read_run_metrics
+
+    missing = [parse_run_name(f"square/steer/stagnation/seed{s}") for s in range(3)]
+    assert missing_runs_text(missing, ("square",)) == (
+        "Runs not yet shipped (3): square: all 3, which wait for a square expert (none yet).")
+    fig = draw_run_curves(read_run_metrics(made_up_runs(tmp_path)), ["steer"], "t", "c", tasks=["square"],
+                          missing=missing, no_expert=("square",))
+    square = [ax for ax in fig.axes if ax.get_title() == "Square"][0]
+    assert square.texts[0].get_text().startswith("no square expert yet")

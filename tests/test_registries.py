@@ -93,3 +93,14 @@ def test_an_unregistered_name_or_a_bad_block_stops_the_dag_by_name():
         jsonschema.validate(config, SCHEMA)
         with pytest.raises(ConfigError, match=message):
             check_every_job(resolve_scale(config, "smoke"))
+
+
+def test_every_runs_target_names_its_runs_and_its_options_are_known():
+    from steerbench.plots.registry import TARGETS
+
+    known = {"value", "ylabel", "note", "x", "xlabel", "threshold_share"}
+    for name, target in TARGETS.items():
+        assert set(target.options) <= known, name
+        if target.reads != "signals":
+            assert target.algorithms and (target.human or target.humans), name
+            assert all(isinstance(h, str) for h in target.humans), name

@@ -178,9 +178,25 @@ def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
     assert not (workdir / "figures").exists()  # only the reproduction rules write figures/
 
 
+def shipped_runs(workdir, *runs):
+    """Replace the shipped lite runs by made-up ones (task, algorithm, seed), so the test owns what is shipped."""
+    root = workdir / "shipped/lite/runs"
+    shutil.rmtree(root, ignore_errors=True)
+    for task, algorithm, seed in runs:
+        folder = root / task / algorithm / "stagnation" / f"seed{seed}"
+        folder.mkdir(parents=True)
+        folder.joinpath("metrics.csv").write_text(
+            "env_step,success_rate,eval_return,interventions,intervention_steps,intervention_rate,train_episodes,"
+            "train_success,wall_s\n0,0.0,0.0,0,0,0.0,0,0.0,0.0\n10000,0.4,0.4,50,400,0.1,90,0.3,600.0\n"
+            "20000,0.6,0.6,80,700,0.05,190,0.5,1200.0\n")
+        folder.joinpath("run.json").write_text(json.dumps({
+            "settings": {"runs": {"eval_episodes": 20}}, "protocol": 2, "experts": {"pi_star_test_success": 1.0}}))
+
+
 def test_the_reproduction_renders_from_the_shipped_tables(workdir):
+    shipped_runs(workdir, *[("lift", a, s) for a in ("steer", "pvp", "sirius", "iwr", "hil") for s in (0, 1, 2)])
     targets = ["figures/table1.csv", "figures/table1.md", "figures/fig2.pdf", "figures/fig4.pdf", "figures/fig5.pdf",
-               "figures/fig10.pdf"]
+               "figures/fig10.pdf", "figures/headline.csv"]
     result = snakemake(workdir, "--cores", "1", *targets)
     assert result.returncode == 0, result.stdout + result.stderr
     assert not (workdir / "results/lite/experts").exists()  # nothing was recomputed
@@ -189,15 +205,17 @@ def test_the_reproduction_renders_from_the_shipped_tables(workdir):
     assert "scale: lite" in markdown and "synthetic panel" in markdown
     assert (workdir / "figures/fig5.png").stat().st_size > 10_000
     fig10 = (workdir / "figures/fig10.md").read_text()
-    assert all(name in fig10 for name in ("STEER", "PVP", "SIRIUS", "IWR")) and "HIL" not in fig10
+    assert all(f"| {name} |" in fig10 for name in ("STEER", "PVP", "SIRIUS", "IWR")) and "| HIL |" not in fig10
+    assert "| HIL | 0.60 | 0.60 | +0.00 | +0% |" in (workdir / "figures/headline.md").read_text()
 
 
 def test_the_reproduction_renders_from_the_shipped_subset_and_names_the_missing_runs(workdir):
-    shutil.rmtree(workdir / "shipped/lite/runs/lift/steer")
+    shipped_runs(workdir, ("lift", "hil", 0), ("lift", "steer_no_decay", 2))
     result = snakemake(workdir, "--cores", "1", "figures/fig5.pdf")
     assert result.returncode == 0, result.stdout + result.stderr
     markdown = (workdir / "figures/fig5.md").read_text()
-    assert "lift: STEER seed 0,1,2,3,4; STEER w/o decay seed 3,4;" in markdown  # the grid's Lift has 5 seeds
+    assert "lift: STEER seed 0,1,2,3,4; STEER w/o decay seed 0,1,3,4; HIL seed 1,2,3,4;" in markdown
+    assert "can: STEER seed 0,1,2;" in markdown  # the grid's Can has 3 seeds
     assert "| STEER |" not in markdown and "| HIL |" in markdown
 
 

@@ -345,7 +345,8 @@ def cmd_figure(args: argparse.Namespace) -> int:
     if spec.reads != "signals" and not args.runs:
         raise ConfigError(f"{args.name} reads runs: give --runs .../{'takeover_points' if spec.reads != 'runs' else 'metrics'}.csv ...")
     sources = Sources(signals=_task_paths(args.signals, "--signals") if args.signals else {},
-                      runs=tuple(args.runs), tasks=tuple(args.tasks), missing=tuple(args.missing))
+                      runs=tuple(args.runs), tasks=tuple(args.tasks), missing=tuple(args.missing),
+                      no_expert=tuple(args.no_expert))
     written = spec.render(sources, Path(args.out).with_suffix(""), args.scale)
     print("wrote " + " and ".join(str(p) for p in written), flush=True)
     return 0
@@ -497,6 +498,7 @@ def build_parser() -> argparse.ArgumentParser:
     figure.add_argument("--tasks", nargs="*", default=[], help="the panels of a runs figure (default: the runs' tasks)")
     figure.add_argument("--missing", nargs="*", default=[],
                         help="runs of the grid not shipped yet (task/algorithm/human/seed<n>), for the caption")
+    figure.add_argument("--no-expert", nargs="*", default=[], help="tasks without an expert yet (their panels say so)")
     figure.set_defaults(func=cmd_figure)
     run = commands.add_parser("run", help="one learning run: an algorithm against a simulated human")
     _add_settings_arguments(run)

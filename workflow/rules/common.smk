@@ -237,9 +237,12 @@ def target_sources(wildcards):
     else:
         runs = figure_runs(wildcards.name, RUNS)
         paths, missing = [f"{run_dir(SCALE, run)}/{run_file_of(wildcards.name)}" for run in runs], []
-    tasks = " ".join(dict.fromkeys(r["task"] for r in runs))
+    tasks = list(dict.fromkeys(r["task"] for r in runs))
     names = " ".join(f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in missing)
-    return paths, f"--runs {' '.join(paths)} --tasks {tasks}" + (f" --missing {names}" if names else "")
+    # a reproduction task with no shipped expert has no runs to wait for: its panels say so
+    no_expert = [t for t in tasks if reproduction and not os.path.isfile(f"experts/{REPRO}/{t}/selected.json")]
+    return paths, (f"--runs {' '.join(paths)} --tasks {' '.join(tasks)}" + (f" --missing {names}" if names else "")
+                   + (f" --no-expert {' '.join(no_expert)}" if no_expert else ""))
 
 
 def target_inputs(wildcards):

@@ -45,7 +45,7 @@ def _shown(target, sources) -> pd.DataFrame:
 
 
 def _caption(metrics: pd.DataFrame, scale: str, sources, what: str) -> str:
-    missing = missing_runs_text([parse_run_name(name) for name in sources.missing])
+    missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
     return " ".join(filter(None, [runs_caption(metrics, scale), what, REFERENCE_TEXT + ".", missing]))
 
 

@@ -23,7 +23,7 @@ No plotting or JAX imports here.
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass, field
+from dataclasses import KW_ONLY, dataclass, field
 from pathlib import Path
 
 FIG5_ALGORITHMS = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
@@ -44,6 +44,7 @@ class Target:
     shows: str  # what the paper's figure or table shows, for the caption and the docs
     algorithms: tuple[str, ...] = ()  # the runs shown (reads == "runs")
     human: str | None = None  # the human model of the runs shown
+    _: KW_ONLY  # the rest by name only (a dict given by position once landed in `humans`)
     humans: tuple[str, ...] = ()  # or several (the figures that compare human models), in display order
     options: dict = field(default_factory=dict)  # passed to the draw function (value column, axis label, ...)
 
@@ -63,6 +64,7 @@ class Sources:
     runs: tuple = ()  # files of run folders (.../runs/<task>/<algorithm>/<human>/seed<n>/metrics.csv, ...)
     tasks: tuple = ()  # the panels a runs figure should have, whether or not their runs exist yet
     missing: tuple = ()  # runs of the grid not computed or shipped yet, as task/algorithm/human/seed<n>
+    no_expert: tuple = ()  # tasks without an expert at the scale, whose runs cannot exist yet
 
 
 _TARGETS = (
@@ -82,7 +84,7 @@ _TARGETS = (
            "Cumulative intervention steps against environment steps, simulated humans (Fig. 7)",
            "the human's cumulative intervention steps against env steps, Fig. 5's runs",
            FIG5_ALGORITHMS, "stagnation",
-           {"value": "intervention_steps", "ylabel": "cumulative intervention steps",
+           options={"value": "intervention_steps", "ylabel": "cumulative intervention steps",
             "note": "The paper's Fig. 7 counts real people's intervention steps; these are the simulated human's."}),
     Target("fig3", "figure", "takeover_points", "plots.takeover_values:render_fig3",
            "The converged learner's action against the human's at takeover states (Fig. 3)",
@@ -92,7 +94,7 @@ _TARGETS = (
            "Success rate against cumulative intervention steps, simulated humans (Fig. 14)",
            "success of the policy alone against the human effort spent so far, Fig. 5's runs",
            FIG5_ALGORITHMS, "stagnation",
-           {"x": "intervention_steps", "xlabel": "cumulative intervention steps (mean over seeds)"}),
+           options={"x": "intervention_steps", "xlabel": "cumulative intervention steps (mean over seeds)"}),
     Target("fig15", "figure", "takeover_points", "plots.takeover_values:render_fig15",
            "How good the human's corrective actions are over training (Fig. 15)",
            "Q*(s, a_h) / Q*(s, pi*(s)) at the takeover onsets against env steps, under the expert's critic",
@@ -105,7 +107,7 @@ _TARGETS = (
            "Success rate against environment steps, reference humans in the loop (Fig. 6)",
            "success against env steps with the reference humans intervening live (the paper: real people; "
            "here the synthetic panel)", ALL_ALGORITHMS, REFERENCE_HUMANS,
-           {"note": "The paper's Fig. 6 has real people intervening; here the synthetic panel intervenes live "
+           options={"note": "The paper's Fig. 6 has real people intervening; here the synthetic panel intervenes live "
                     "(not people)."}),
     Target("fig11", "figure", "runs", "plots.human_models:render_fig11",
            "Success under each simulated gating model (Fig. 11)",
@@ -130,7 +132,7 @@ _TARGETS = (
     Target("headline", "table", "runs", "plots.run_curves:render_headline",
            "STEER's improvement in final success and the human effort to a success threshold",
            "the paper's two claims: about 52 % higher final success, about half the intervention effort",
-           ALL_ALGORITHMS, "stagnation", {"threshold_share": 0.5}),
+           ALL_ALGORITHMS, "stagnation", options={"threshold_share": 0.5}),
 )
 
 TARGETS: dict[str, Target] = {target.name: target for target in _TARGETS}

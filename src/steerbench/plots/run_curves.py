@@ -133,15 +133,15 @@ def curve_summary(metrics: pd.DataFrame, value: str = "success_rate", x: str = "
 
 def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, caption: str,
                     value: str = "success_rate", ylabel: str = "success rate", tasks=(),
-                    missing=(), x: str = "env_step", xlabel: str = "environment steps") -> list[Path]:
+                    missing=(), x: str = "env_step", xlabel: str = "environment steps", no_expert=()) -> list[Path]:
     """:func:`draw_run_curves`, saved as ``<out_stem>.pdf`` and ``.png``."""
-    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel, tasks, missing, x, xlabel),
-                       out_stem)
+    return save_figure(draw_run_curves(metrics, algorithms, title, caption, value, ylabel, tasks, missing, x, xlabel,
+                                       no_expert), out_stem)
 
 
 def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
                     value: str = "success_rate", ylabel: str = "success rate", tasks=(), missing=(),
-                    x: str = "env_step", xlabel: str = "environment steps"):
+                    x: str = "env_step", xlabel: str = "environment steps", no_expert=()):
     """One panel per task: ``value`` against env steps (or the mean over seeds of column ``x`` at each
     evaluation, Fig. 14's cumulative interventions) for each of ``algorithms`` present; the figure.
 
@@ -159,10 +159,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 1.0, 3.6), squeeze=False)
     for ax, task in zip(axes[0], tasks):
         if task not in set(metrics["task"]):
-            waiting = sum(run["task"] == task for run in missing)
-            ax.text(0.5, 0.5, f"no {task} runs yet\n({waiting} of the grid's runs missing)" if waiting else
-                    f"no {task} runs", ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.35")
-            ax.set_xticks([]), ax.set_yticks([])
+            empty_panel(ax, task, missing, no_expert)
         for algorithm in algorithms:
             curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
             if curve.empty:
@@ -188,6 +185,17 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
     return fig
 
 
+def empty_panel(ax, task: str, missing, no_expert=()) -> None:
+    """A task's panel without runs says why: no expert for the task yet, or how many runs are still missing."""
+    waiting = sum((run["task"] if isinstance(run, dict) else parse_run_name(run)["task"]) == task for run in missing)
+    if task in no_expert:
+        text = f"no {task} expert yet,\nso no {task} runs\n(docs/expert_recipes.md)"
+    else:
+        text = f"no {task} runs yet\n({waiting} of the grid's runs missing)" if waiting else f"no {task} runs"
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.35")
+    ax.set_xticks([]), ax.set_yticks([])
+
+
 def parse_run_name(name: str) -> dict:
     """``task/algorithm/human/seed<n>`` (a run's folder under ``runs/``) as a dict."""
     match = re.fullmatch(r"(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)", name)
@@ -196,7 +204,7 @@ def parse_run_name(name: str) -> dict:
     return {**match.groupdict(), "seed": int(match["seed"])}
 
 
-def missing_runs_text(missing) -> str:
+def missing_runs_text(missing, no_expert=()) -> str:
     """The runs a figure still lacks, per task and algorithm, for its footnote ('' when none)."""
     if not missing:
         return ""
@@ -204,6 +212,9 @@ def missing_runs_text(missing) -> str:
     parts = []
     for task in [t for t in TASK_ORDER if t in set(table["task"])] + sorted(set(table["task"]) - set(TASK_ORDER)):
         rows = table[table["task"] == task]
+        if task in no_expert:
+            parts.append(f"{task}: all {len(rows)}, which wait for a {task} expert (none yet)")
+            continue
         per_algorithm = rows.groupby("algorithm", sort=False)["seed"].apply(
             lambda seeds: ",".join(str(s) for s in sorted(seeds)))
         parts.append(f"{task}: " + "; ".join(f"{algorithm_styles().get(a, (a,))[0]} seed {s}"
@@ -245,11 +256,12 @@ def render_run_curves(target, sources, out_stem: Path, scale: str) -> list[Path]
     metrics = metrics[metrics["human"] == target.human]
     missing = [parse_run_name(name) for name in sources.missing]
     options = target.options
-    caption = " ".join(filter(None, [runs_caption(metrics, scale), options.get("note"), missing_runs_text(missing)]))
+    caption = " ".join(filter(None, [runs_caption(metrics, scale), options.get("note"),
+                                     missing_runs_text(missing, sources.no_expert)]))
     written = plot_run_curves(metrics, out_stem, target.algorithms, target.title, caption,
                               value=options.get("value", "success_rate"), ylabel=options.get("ylabel", "success rate"),
                               tasks=sources.tasks, missing=missing, x=options.get("x", "env_step"),
-                              xlabel=options.get("xlabel", "environment steps"))
+                              xlabel=options.get("xlabel", "environment steps"), no_expert=sources.no_expert)
     shown = metrics[metrics["algorithm"].isin(target.algorithms)]
     order = {name: i for i, name in enumerate(target.algorithms)}
     table = comparison(shown.sort_values("algorithm", key=lambda names: names.map(order), kind="stable"))
@@ -282,7 +294,7 @@ def render_headline(target, sources, out_stem: Path, scale: str) -> list[Path]:
     table = out_stem.with_suffix(".csv")
     tidy = pd.concat([improvements.assign(claim="success"), efforts.assign(claim="effort")], ignore_index=True)
     atomic_write_text(table, tidy.to_csv(index=False))
-    missing = missing_runs_text([parse_run_name(name) for name in sources.missing])
+    missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
     caption = " ".join(filter(None, [runs_caption(metrics, scale), missing]))
     markdown = out_stem.with_suffix(".md")
     atomic_write_text(markdown, headline_markdown(improvements, efforts, algorithm_labels(metrics), share, caption))

@@ -25,7 +25,7 @@ import pandas as pd
 
 from ..errors import InputError
 from .common import footnote, save_figure
-from .run_curves import TASK_ORDER, algorithm_styles, missing_runs_text, parse_run_name
+from .run_curves import TASK_ORDER, algorithm_styles, empty_panel, missing_runs_text, parse_run_name
 
 POINTS_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/"
                          r"takeover_points\.csv$")
@@ -106,7 +106,7 @@ def render_fig15(target, sources, out_stem: Path, scale: str) -> list[Path]:
         ax.set_xlabel("environment steps")
         ax.grid(alpha=0.3)
         if len(rows) == 0:
-            _empty(ax, task, sources.missing)
+            empty_panel(ax, task, sources.missing, sources.no_expert)
     axes[0][0].set_ylabel(r"$Q^*(s, a_h)\,/\,Q^*(s, \pi^*(s))$")
     caption = _caption(points, scale, sources, "Under the expert's critic at each takeover onset (1: the human's "
                        f"first corrective action is as good as pi*'s); states with Q*(s, pi*(s)) <= {MIN_REFERENCE} "
@@ -157,7 +157,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
                 ax.set_xticks(range(1, len(names) + 1), [labels.get(a, a) for a in names], rotation=30,
                               ha="right", fontsize=7)
             else:
-                _empty(ax, task, sources.missing)
+                empty_panel(ax, task, sources.missing, sources.no_expert)
             ax.axhline(0.0, color="black", ls=":", lw=1)
             ax.grid(alpha=0.3, axis="y")
             if row == 0:
@@ -188,18 +188,11 @@ def _tasks(points: pd.DataFrame, expected) -> list[str]:
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
 
 
-def _empty(ax, task: str, missing) -> None:
-    waiting = sum(parse_run_name(name)["task"] == task for name in missing)
-    ax.text(0.5, 0.5, f"no {task} runs yet\n({waiting} of the grid's runs missing)" if waiting else f"no {task} runs",
-            ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.35")
-    ax.set_xticks([]), ax.set_yticks([])
-
-
 def _caption(points: pd.DataFrame, scale: str, sources, what: str) -> str:
     seeds = points.groupby(["task", "algorithm"])["seed"].nunique()
     humans = ", ".join(sorted(set(points["human"]))) or "none"
     seed_text = "no" if seeds.empty else (f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}")
-    missing = missing_runs_text([parse_run_name(name) for name in sources.missing])
+    missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
     return " ".join(filter(None, [f"scale: {scale}; {seed_text} seed(s) per algorithm; {len(points)} takeover onsets; "
                                   f"simulated human: {humans}.", what, missing]))
 
