@@ -5,7 +5,7 @@ jobs: 2                  # the node's two CPUs; each job asks for one (cpus_per_
 latency-wait: 5          # one machine, one file system: outputs are there when the job ends
 # No slurmdbd here, so no accounts to check and nothing for sacct to ask: poll squeue, which keeps a
 # finished job for MinJobAge (600 s in the script's slurm.conf, above 3x the first status interval).
-slurm-no-account: true   # plugin 2.6.1 defines it but never reads it: it guesses an account, fails, submits without
+slurm-no-account: true   # plugins 2.6.1 and 2.8.0 never read it: they guess an account, fail, submit without
 slurm-status-command: squeue
 slurm-init-seconds-before-status-checks: 5   # then +10 s per check with nothing finished (the plugin)
 slurm-keep-successful-logs: true   # .snakemake/slurm_logs/: one log per Slurm job, kept as evidence
