@@ -118,6 +118,11 @@ EOF
 
 started() { [ -f "$DIR/started" ] && grep -qx "$1" "$DIR/started"; }
 
+# The exit traps stop only a cluster that this invocation started: a start refused because another run's
+# cluster is up (same SLURM_LOCAL_DIR) must leave that one alone.
+OWN=0
+stop_own() { [ "$OWN" = 1 ] && stop; return 0; }
+
 start_munge() {
     if munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1; then
         log "munged already running"
@@ -145,7 +150,11 @@ start() {
     if [ -f "$DIR/slurmctld.pid" ] && kill -0 "$(cat "$DIR/slurmctld.pid")" 2>/dev/null; then
         cannot "a slurmctld from $DIR is already running (benchmarks/slurm_local.sh stop)"
     fi
+    local other
+    other=$({ pgrep -x slurmctld; pgrep -x slurmd; } | tr '\n' ' ' || true)   # another cluster's hold the ports
+    [ -z "$other" ] || cannot "Slurm daemons are already running here (pids $other), not this script's"
     : >"$DIR/started"
+    OWN=1   # from here on this invocation's cluster: its exit trap may stop it
     write_conf
     start_munge
     slurmctld -f "$SLURM_CONF" || cannot "slurmctld did not start (see $DIR/log/slurmctld.log)"
@@ -237,11 +246,15 @@ smoke() {
 }
 
 case "${1:-all}" in
-    start) start ;;
+    start)
+        trap 'status=$?; [ $status -eq 0 ] || stop_own; exit $status' EXIT   # a half-started cluster goes down
+        start
+        trap - EXIT
+        ;;
     stop) stop ;;
     smoke) smoke ;;
     all)
-        trap stop EXIT
+        trap stop_own EXIT
         start
         smoke
         ;;
