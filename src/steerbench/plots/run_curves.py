@@ -295,7 +295,10 @@ def render_headline(target, sources, out_stem: Path, scale: str) -> list[Path]:
     tidy = pd.concat([improvements.assign(claim="success"), efforts.assign(claim="effort")], ignore_index=True)
     atomic_write_text(table, tidy.to_csv(index=False))
     missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
-    caption = " ".join(filter(None, [runs_caption(metrics, scale), missing]))
+    fewest = int(metrics.groupby(["task", "algorithm"])["seed"].nunique().min())
+    warning = (f"With {fewest} seed(s) for some algorithm, a bootstrap over seeds has (almost) nothing to resample: "
+               f"these intervals do not yet measure the spread between runs." if fewest < 3 else "")
+    caption = " ".join(filter(None, [runs_caption(metrics, scale), warning, missing]))
     markdown = out_stem.with_suffix(".md")
     atomic_write_text(markdown, headline_markdown(improvements, efforts, algorithm_labels(metrics), share, caption))
     return [table, markdown]
