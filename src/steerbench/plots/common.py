@@ -6,11 +6,12 @@ import textwrap
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ..fileio import atomic_write_with  # noqa: E402
+from ..fileio import atomic_write_text, atomic_write_with  # noqa: E402
 
 
 def save_figure(fig, out_stem: str | Path) -> list[Path]:
@@ -41,3 +42,22 @@ def footnote(fig, text: str) -> None:
         x, y = text_artist.get_position()
         text_artist.set_position((x, (y * old_height + extra) / new_height))
     fig.text(0.01, 0.005, wrapped, fontsize=7, color="grey", va="bottom")
+
+
+def shared_legend(fig, axes, fontsize: int = 8) -> None:
+    """One legend at the figure's right for every axis in ``axes`` (any nesting), each label once, first seen first."""
+    handles, labels = [], []
+    for ax in np.ravel(axes):
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            if label not in labels:
+                handles.append(handle), labels.append(label)
+    if handles:
+        fig.legend(handles, labels, loc="center right", fontsize=fontsize, frameon=False)
+
+
+def markdown_page(out_stem: str | Path, title: str, lines: list[str], caption: str) -> Path:
+    """``<stem>.md``: the numbers behind a figure (Markdown table ``lines``) under its title, its caption below."""
+    path = Path(out_stem).with_suffix(".md")
+    atomic_write_text(path, f"# {title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    return path
+

@@ -26,8 +26,8 @@ import pandas as pd
 
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
-from .common import footnote, save_figure
-from .run_curves import (TASK_ORDER, algorithm_styles, curve_summary, missing_runs_text, parse_run_name,
+from .common import footnote, markdown_page, save_figure, shared_legend
+from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, missing_runs_text, parse_run_name,
                          read_run_metrics, runs_caption)
 
 REFERENCE = "panel"
@@ -55,8 +55,6 @@ def _order(names, preferred) -> list[str]:
 
 def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
     """Success against env steps: a row per human model, a column per task."""
-    from ..fileio import atomic_write_text
-
     metrics = _shown(target, sources)
     humans = _order(metrics["human"], target.humans)
     tasks = _order(metrics["task"], TASK_ORDER)
@@ -85,19 +83,18 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
                 ax.set_ylabel(f"{HUMAN_LABELS.get(human, human)}\nsuccess", fontsize=7)
             if i == len(humans) - 1:
                 ax.set_xlabel("environment steps")
-    _legend(fig, axes)
+    shared_legend(fig, axes, fontsize=7)
     caption = _caption(metrics, scale, sources, "Rows: the human model intervening (a gating model deciding when, "
                        "pi_h correcting).")
     fig.suptitle(target.title, fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 0.84, 1))
     footnote(fig, caption)
     written = save_figure(fig, out_stem)
-    labels = {name: label for name, (label, _) in styles.items()}
+    labels = algorithm_labels(metrics)
     lines = ["| human model | task | algorithm | final success | seeds |", "|---|---|---|---|---|"]
     lines += [f"| {HUMAN_LABELS.get(r['human'], r['human'])} | {r['task']} | {labels.get(r['algorithm'], r['algorithm'])} | "
               f"{r['final']:.2f} | {r['seeds']} |" for r in rows]
-    markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
 
 
@@ -145,7 +142,7 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     table = rankings(metrics)
     humans = _order(table["human"], target.humans)
     styles = algorithm_styles(metrics)
-    labels = {name: label for name, (label, _) in styles.items()}
+    labels = algorithm_labels(metrics)
     csv = out_stem.with_suffix(".csv")
     atomic_write_text(csv, table.assign(scale=scale).to_csv(index=False))
     algorithms = _order(table["algorithm"], target.algorithms)
@@ -160,12 +157,11 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
         lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
     caption = _caption(metrics, scale, sources, "Rank by final success (1 = best; the mean final success over tasks "
                        "in brackets) and rank by area under the curve, under each human model.")
-    atomic_write_text(out_stem.with_suffix(".md"), f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
 
 
 def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    from ..fileio import atomic_write_text
 
     metrics = _shown(target, sources)
     correlations = spearman(rankings(metrics))
@@ -191,15 +187,12 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     shown = lambda v: "undefined (ties)" if np.isnan(v) else f"{v:+.2f}"  # noqa: E731
     lines += [f"| {HUMAN_LABELS.get(r.human, r.human)} | {r.algorithms} | {shown(r.spearman_final)} | "
               f"{shown(r.spearman_auc)} |" for r in correlations.itertuples()]
-    markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
 
 
 def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     """Intervention rate against env steps: per task and algorithm, a curve per human model, the reference dashed."""
-    from ..fileio import atomic_write_text
-
     metrics = _shown(target, sources)
     tasks = _order(metrics["task"], TASK_ORDER)
     algorithms = _order(metrics["algorithm"], target.algorithms)
@@ -232,29 +225,17 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
                 ax.set_ylabel(f"{styles[algorithm][0]}\nintervention rate", fontsize=8)
             if i == len(algorithms) - 1:
                 ax.set_xlabel("environment steps")
-    _legend(fig, axes)
+    shared_legend(fig, axes, fontsize=7)
     caption = _caption(metrics, scale, sources, "Intervention rate: the share of the last 1000 training steps under "
                        "a takeover, at each evaluation; mean over seeds.")
     fig.suptitle(target.title, fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 0.8, 1))
     footnote(fig, caption)
     written = save_figure(fig, out_stem)
-    labels = {name: label for name, (label, _) in styles.items()}
+    labels = algorithm_labels(metrics)
     lines = ["| algorithm | task | human model | rate at the first evaluation after 0 | rate at the end |",
              "|---|---|---|---|---|"]
     lines += [f"| {labels.get(r['algorithm'], r['algorithm'])} | {r['task']} | {HUMAN_LABELS.get(r['human'], r['human'])} | "
               f"{r['first']:.3f} | {r['last']:.3f} |" for r in rows]
-    markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
-
-
-def _legend(fig, axes) -> None:
-    handles, labels = [], []
-    for row in axes:
-        for ax in row:
-            for handle, label in zip(*ax.get_legend_handles_labels()):
-                if label not in labels:
-                    handles.append(handle), labels.append(label)
-    if handles:
-        fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)

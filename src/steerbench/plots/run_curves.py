@@ -21,7 +21,7 @@ import pandas as pd
 from ..analysis.statistics import band_coverage, mean_interval
 from ..errors import InputError
 from ..provenance import RUN_PROTOCOL
-from .common import footnote, save_figure
+from .common import footnote, save_figure, shared_legend
 
 RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
@@ -173,12 +173,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
         if value == "success_rate":
             ax.set_ylim(-0.03, 1.03)
     axes[0][0].set_ylabel(ylabel)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    for ax in axes[0][1:]:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            if label not in labels:
-                handles.append(handle), labels.append(label)
-    fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
+    shared_legend(fig, axes)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 0.82, 1))
     footnote(fig, caption)

@@ -24,8 +24,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from .common import footnote, save_figure
-from .run_curves import TASK_ORDER, algorithm_styles, empty_panel, missing_runs_text, parse_run_name
+from .common import footnote, markdown_page, save_figure, shared_legend
+from .run_curves import TASK_ORDER, algorithm_labels, algorithm_styles, empty_panel, missing_runs_text, parse_run_name
 
 POINTS_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/"
                          r"takeover_points\.csv$")
@@ -80,8 +80,6 @@ def ratio_over_training(points: pd.DataFrame, budget: int, bins: int = BINS) -> 
 
 
 def render_fig15(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    from ..fileio import atomic_write_text
-
     points = read_takeover_points(sources.runs)
     points = points[(points["human"] == target.human) & points["algorithm"].isin(target.algorithms)]
     budgets = run_budgets(sources.runs)
@@ -115,12 +113,11 @@ def render_fig15(target, sources, out_stem: Path, scale: str) -> list[Path]:
     written = save_figure(fig, out_stem)
     table = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
     lines = ["| task | algorithm | tenth | env step | mean ratio | sd over seeds | seeds |", "|---|---|---|---|---|---|---|"]
-    labels = {name: label for name, (label, _) in styles.items()}
+    labels = algorithm_labels(points)
     for row in table.itertuples():
         lines.append(f"| {row.task} | {labels.get(row.algorithm, row.algorithm)} | {row.bin + 1} | {row.env_step:.0f} | "
                      f"{row.mean:.3f} | {row.sd:.3f} | {row.seeds} |")
-    markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
 
 
@@ -133,8 +130,6 @@ def final_advantages(points: pd.DataFrame) -> pd.DataFrame:
 
 
 def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    from ..fileio import atomic_write_text
-
     points = read_takeover_points(sources.runs)
     points = points[(points["human"] == target.human) & points["algorithm"].isin(target.algorithms)]
     advantages = final_advantages(points)
@@ -142,7 +137,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     critics = ("run's final critic", "expert's critic Q*")
     fig, axes = plt.subplots(2, len(tasks), figsize=(max(7.0, 4.2 * len(tasks) + 1.0), 5.6), squeeze=False)
     styles = algorithm_styles(points)
-    labels = {name: label for name, (label, _) in styles.items()}
+    labels = algorithm_labels(points)
     for column, task in enumerate(tasks):
         for row, critic in enumerate(critics):
             ax = axes[row][column]
@@ -178,8 +173,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     for row in summary.itertuples(index=False):
         lines.append(f"| {row[0]} | {row[1]} | {labels.get(row[2], row[2])} | {row[3]} | {row[4]:+.3f} | "
                      f"{row[5]:+.3f} | {row[6]:.0%} |")
-    markdown = out_stem.with_suffix(".md")
-    atomic_write_text(markdown, f"# {target.title}\n\n" + "\n".join(lines) + f"\n\n{caption}\n")
+    markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
 
 
@@ -198,13 +192,7 @@ def _caption(points: pd.DataFrame, scale: str, sources, what: str) -> str:
 
 
 def _finish(fig, axes, title: str, caption: str) -> None:
-    handles, labels = [], []
-    for ax in axes[0]:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            if label not in labels:
-                handles.append(handle), labels.append(label)
-    if handles:
-        fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
+    shared_legend(fig, axes)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.08, 0.82, 1))
     footnote(fig, caption)
