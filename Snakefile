@@ -15,6 +15,9 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 
 
+report: "workflow/report/workflow.rst"
+
+
 wildcard_constraints:
     task="|".join(ALL_TASKS),
     algorithm="[a-z_]+",
@@ -32,9 +35,6 @@ include: "workflow/rules/collect.smk"
 
 rule all:
     input:
-        demo_files(),
-        expert_files(),
-        human_figure_files(),
-        run_files(),
-        runs_figure_files(),
+        report_files() if REPORTING else [demo_files(), expert_files(), human_figure_files(), run_files(),
+                                          runs_figure_files()],
     default_target: True

@@ -292,6 +292,14 @@ scales:
           algorithms: [pvp, iwr, sirius]
           humans: [stagnation, perfect_expert, q_value, action_diff, random, boltzmann, probit, panel]
           seeds: [0]
+        - tasks: [lift]   # the variants of Figs. 18 and 19 with the humans those figures show
+          algorithms: [hg_dagger, hg_dagger_no_offline]
+          humans: [panel]
+          seeds: [0]
+        - tasks: [lift]
+          algorithms: [rlif, rlif_task_reward]
+          humans: [perfect_expert]
+          seeds: [0]
       total_steps: {lift: 120, can: 120, square: 120}
       start_training: 40
       eval_every: 60
@@ -343,6 +351,32 @@ scales:
         - tasks: [can, square]
           algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif, pvp, iwr, sirius]
           humans: [stagnation]
+          seeds: [0, 1, 2]
+        # The human-model figures' block (Figs. 6, 11-13, 16, 18, 19, Table 3; docs/grid_plan.md), run after
+        # the three-task grid above, in this order:
+        - tasks: [lift]   # Fig. 11 and Table 3: Fig. 11's four under every gating model and the panel
+          algorithms: [steer, steer_no_decay, hg_dagger, hil]
+          humans: [panel, q_value, action_diff, random, boltzmann, probit]
+          seeds: [0, 1, 2]
+        - tasks: [lift]   # Fig. 6 and the reference ranking of Table 3 / Fig. 12: the other four under the panel
+          algorithms: [rlif, pvp, iwr, sirius]
+          humans: [panel]
+          seeds: [0, 1, 2]
+        - tasks: [lift]   # Fig. 13: every algorithm with the perfect expert
+          algorithms: [steer, steer_no_decay, hil, hg_dagger, rlif, pvp, iwr, sirius]
+          humans: [perfect_expert]
+          seeds: [0, 1, 2]
+        - tasks: [lift]   # Fig. 18: HG-DAgger without the demos, the panel and the default human
+          algorithms: [hg_dagger_no_offline]
+          humans: [panel, stagnation]
+          seeds: [0, 1, 2]
+        - tasks: [lift, can]   # Fig. 19: RLIF with the task reward, perfect expert (Can's RLIF and STEER too)
+          algorithms: [rlif_task_reward]
+          humans: [perfect_expert]
+          seeds: [0, 1, 2]
+        - tasks: [can]
+          algorithms: [steer, rlif]
+          humans: [perfect_expert]
           seeds: [0, 1, 2]
       total_steps: {lift: 20000, can: 30000, square: 30000}  # the three-task grid's lite budgets
       eval_every: {lift: 2000, can: 3000, square: 3000}  # 11 points per curve; evaluation at most 17 % (Lift)

@@ -98,7 +98,7 @@ def test_an_unregistered_name_or_a_bad_block_stops_the_dag_by_name():
 def test_every_runs_target_names_its_runs_and_its_options_are_known():
     from steerbench.plots.registry import TARGETS
 
-    known = {"value", "ylabel", "note", "x", "xlabel", "threshold_share"}
+    known = {"value", "ylabel", "note", "x", "xlabel", "threshold_share", "rows"}
     for name, target in TARGETS.items():
         assert set(target.options) <= known, name
         if target.reads != "signals":

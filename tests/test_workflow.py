@@ -227,6 +227,18 @@ def test_a_reproduction_with_no_shipped_run_says_how_to_recompute_it(workdir):
     assert "--config scale=lite" in result.stdout + result.stderr
 
 
+def test_the_report_shows_the_shipped_reproduction_from_a_fresh_copy(workdir):
+    shutil.copytree(ROOT / "figures", workdir / "figures")  # the committed reproduction; nothing computed yet
+    result = snakemake(workdir, "--report", "report.html")
+    assert result.returncode == 0, result.stdout + result.stderr
+    html = (workdir / "report.html").read_text()
+    assert "Reproduction (figures/, from the shipped tables)" in html
+    for name in ("fig5.png", "table1.csv", "table4.csv", "headline.csv"):
+        assert f'"{name}"' in html, name
+    assert "Success rate against environment steps, simulated humans (Fig. 5)" in html  # the caption
+    assert not (workdir / "results").exists()  # reporting ran no job
+
+
 def test_smoke_runs_every_fig5_algorithm_and_draws_fig5(workdir):
     lift_only = override(workdir, "lift.yaml", json.dumps({"scales": {"smoke": {
         "tasks": ["lift"], "humans": {"tasks": ["lift"]},

@@ -343,7 +343,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
     if spec.reads == "signals" and not args.signals:
         raise ConfigError(f"{args.name} reads signals tables: give --signals TASK=path ...")
     if spec.reads != "signals" and not args.runs:
-        raise ConfigError(f"{args.name} reads runs: give --runs .../{'takeover_points' if spec.reads != 'runs' else 'metrics'}.csv ...")
+        raise ConfigError(f"{args.name} reads runs: give --runs .../seed<n>/{spec.run_file} ...")
     sources = Sources(signals=_task_paths(args.signals, "--signals") if args.signals else {},
                       runs=tuple(args.runs), tasks=tuple(args.tasks), missing=tuple(args.missing),
                       no_expert=tuple(args.no_expert))
@@ -492,7 +492,8 @@ def build_parser() -> argparse.ArgumentParser:
     figure.add_argument("name", choices=RENDERED)
     figure.add_argument("--signals", nargs="*", default=[], help="TASK=path/to/signals.parquet (signals targets)")
     figure.add_argument("--runs", nargs="*", default=[],
-                        help="metrics.csv files (.../runs/<task>/<algorithm>/<human>/seed<n>/; runs targets)")
+                        help="each run's file the target reads (.../runs/<task>/<algorithm>/<human>/seed<n>/"
+                             "metrics.csv, takeover_points.csv or run.json)")
     figure.add_argument("--out", required=True, help="output path; the .pdf, .png and .md (or .csv and .md) beside it")
     figure.add_argument("--scale", required=True, help="the scale, for the caption")
     figure.add_argument("--tasks", nargs="*", default=[], help="the panels of a runs figure (default: the runs' tasks)")

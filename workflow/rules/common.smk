@@ -2,6 +2,7 @@
 # constraints live in the Snakefile: the linter wants rules and functions apart).
 import json
 import os
+import sys
 
 # The scale and per-task resolution is the library's, so the rules and the CLI
 # can never disagree about a setting (steerbench.config).
@@ -190,8 +191,7 @@ def run_job_json(wildcards):
 
 
 def figure_runs(name, runs):
-    spec = TARGETS[name]
-    return [r for r in runs if r["algorithm"] in spec.algorithms and (r["human"] == spec.human or r["human"] in spec.humans)]
+    return [r for r in runs if TARGETS[name].draws_run(r)]
 
 
 def run_files():
@@ -202,16 +202,11 @@ def shipped_run_file(run, file):
     return f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/{file}"
 
 
-def run_file_of(name):
-    """The file of each run a target reads: takeover_points.csv or metrics.csv."""
-    return "takeover_points.csv" if TARGETS[name].reads == "takeover_points" else "metrics.csv"
-
-
 def reproduction_runs(name):
     """(run files, runs still missing) of a reproduction target: the shipped runs at figures.scale,
     or this DAG's own when it runs at that scale.  A target renders from the shipped subset and its caption
     lists the rest; with none shipped, the error says how to compute them."""
-    runs, file = figure_runs(name, run_grid(resolved_config(REPRO))), run_file_of(name)
+    runs, file = figure_runs(name, run_grid(resolved_config(REPRO))), TARGETS[name].run_file
     if REPRO == SCALE:
         return [shipped_run_file(r, file) if os.path.isfile(shipped_run_file(r, file)) else f"{run_dir(SCALE, r)}/{file}"
                 for r in runs], []
@@ -236,7 +231,7 @@ def target_sources(wildcards):
         runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
     else:
         runs = figure_runs(wildcards.name, RUNS)
-        paths, missing = [f"{run_dir(SCALE, run)}/{run_file_of(wildcards.name)}" for run in runs], []
+        paths, missing = [f"{run_dir(SCALE, run)}/{TARGETS[wildcards.name].run_file}" for run in runs], []
     tasks = list(dict.fromkeys(r["task"] for r in runs))
     names = " ".join(f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in missing)
     # a reproduction task with no shipped expert has no runs to wait for: its panels say so
@@ -260,6 +255,35 @@ def target_scale(wildcards):
 def drawn(names):
     """The registered targets the `figure` and `table` rules draw (not the fit's own tables)."""
     return [name for name in names if TARGETS[name].draw != "fit-humans"]
+
+
+# -- the report ---------------------------------------------------------------------------
+
+# `snakemake --report report.html` reports the DAG of the default target, and refuses any report() file in it
+# that does not exist.  So while reporting, the default target asks only for the targets that exist (the shipped
+# reproduction under figures/, there from a fresh clone, and this scale's figures once a run has made them).
+REPORTING = "--report" in sys.argv
+REPORT_CATEGORY = "Reproduction (figures/, from the shipped tables)"
+SCALE_REPORT_CATEGORY = f"This scale's results (results/{SCALE}/figures/)"
+
+
+def report_category(wildcards):
+    return REPORT_CATEGORY if wildcards.root == "" else SCALE_REPORT_CATEGORY
+
+
+def report_labels(file_kind):
+    return {"target": "{name}", "file": file_kind}
+
+
+def reproduction_target_files():
+    """The reproduction's tables and figures under figures/, one file per registered target."""
+    return [f"figures/{name}.{'pdf' if t.kind == 'figure' else 'csv'}" for name, t in TARGETS.items()]
+
+
+def report_files():
+    """What the default target asks for while reporting - every registered target's file that exists, both roots."""
+    wanted = reproduction_target_files() + human_figure_files() + runs_figure_files()
+    return [path for path in wanted if os.path.isfile(path)]
 
 
 def runs_figure_files():

@@ -1,7 +1,10 @@
 # The figures and tables.  results/<scale>/figures/ holds this run's;
 # figures/ holds the reproduction at figures.scale (config.yaml), rendered from
 # the tables that ship with the repository (shipped/<scale>/), so it takes
-# seconds from a fresh clone.  A smoke run never writes figures/.  Table 1 and
+# seconds from a fresh clone.  A smoke run never writes figures/; re-render it
+# after shipping runs with `snakemake -f figures/<name>.pdf`.  Every output
+# marked report() goes into `snakemake --report report.html` (figures/ from a
+# fresh clone, and this scale's figures once made: see REPORTING).  Table 1 and
 # the candidates' table come out of fitting the gates (rule fit_humans at a
 # scale; the rule below for the reproduction); every other target is drawn by
 # the `figure` or `table` rule from its entry in the registry.
@@ -11,14 +14,20 @@ rule table1_reproduction:
     input:
         reproduction_signal_files,
     output:
-        table="figures/table1.csv",
-        markdown="figures/table1.md",
-        candidates="figures/human_candidates.csv",
-        candidates_markdown="figures/human_candidates.md",
+        table=report("figures/table1.csv", caption="../report/target.rst", category=REPORT_CATEGORY,
+                     labels={"target": "table1", "file": "table"}),
+        markdown=report("figures/table1.md", caption="../report/target.rst", category=REPORT_CATEGORY,
+                        labels={"target": "table1", "file": "caption and numbers"}),
+        candidates=report("figures/human_candidates.csv", caption="../report/target.rst", category=REPORT_CATEGORY,
+                          labels={"target": "human_candidates", "file": "table"}),
+        candidates_markdown=report("figures/human_candidates.md", caption="../report/target.rst",
+                                   category=REPORT_CATEGORY, labels={"target": "human_candidates", "file": "caption and numbers"}),
     params:
         signals=reproduction_signal_arguments,
         settings=fit_settings_json(REPRO),
         scale=REPRO,
+        title="Table 1 and the stagnation candidates",
+        shows=f"{TARGETS['table1'].shows}; and {TARGETS['human_candidates'].shows}",
     resources:
         **job_resources("figures"),
     log:
@@ -37,14 +46,18 @@ rule figure:
         target_inputs,
     output:
         pdf="{root}figures/{name}.pdf",
-        png="{root}figures/{name}.png",
-        page="{root}figures/{name}.md",
+        png=report("{root}figures/{name}.png", caption="../report/target.rst", category=report_category,
+                   labels=report_labels("figure")),
+        page=report("{root}figures/{name}.md", caption="../report/target.rst", category=report_category,
+                    labels=report_labels("caption and numbers")),
     wildcard_constraints:
         root=f"(results/{SCALE}/)?",
         name="|".join(drawn(FIGURES)),
     params:
         sources=target_arguments,
         scale=target_scale,
+        title=lambda wildcards: TARGETS[wildcards.name].title,
+        shows=lambda wildcards: TARGETS[wildcards.name].shows,
     resources:
         **job_resources("figures"),
     log:
@@ -59,14 +72,18 @@ rule table:
     input:
         target_inputs,
     output:
-        table="{root}figures/{name}.csv",
-        page="{root}figures/{name}.md",
+        table=report("{root}figures/{name}.csv", caption="../report/target.rst", category=report_category,
+                     labels=report_labels("table")),
+        page=report("{root}figures/{name}.md", caption="../report/target.rst", category=report_category,
+                    labels=report_labels("caption and numbers")),
     wildcard_constraints:
         root=f"(results/{SCALE}/)?",
         name="|".join(drawn(TABLES)),
     params:
         sources=target_arguments,
         scale=target_scale,
+        title=lambda wildcards: TARGETS[wildcards.name].title,
+        shows=lambda wildcards: TARGETS[wildcards.name].shows,
     resources:
         **job_resources("figures"),
     log:

@@ -50,14 +50,18 @@ rule fit_humans:
         signals_files(),
     output:
         fit=f"{RESULTS}/humans/fitted.json",
-        table=f"{RESULTS}/figures/table1.csv",
+        table=report(f"{RESULTS}/figures/table1.csv", caption="../report/target.rst", category=SCALE_REPORT_CATEGORY,
+                     labels={"target": "table1", "file": "table"}),
         markdown=f"{RESULTS}/figures/table1.md",
-        candidates=f"{RESULTS}/figures/human_candidates.csv",
+        candidates=report(f"{RESULTS}/figures/human_candidates.csv", caption="../report/target.rst",
+                          category=SCALE_REPORT_CATEGORY, labels={"target": "human_candidates", "file": "table"}),
         candidates_markdown=f"{RESULTS}/figures/human_candidates.md",
     params:
         signals=signals_arguments,
         settings=fit_settings_json(SCALE),
         scale=SCALE,
+        title="Table 1 and the stagnation candidates",
+        shows=f"{TARGETS['table1'].shows}; and {TARGETS['human_candidates'].shows}",
     resources:
         **job_resources("fit_humans"),
     log:

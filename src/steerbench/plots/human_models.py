@@ -6,7 +6,9 @@ the loop (human model ``panel``): real people's runs replace it where they
 exist; every caption says which was used.
 
 - Fig. 11: success against env steps, one row of panels per human model
-  (a gating model with pi_h correcting), one column per task.
+  (a gating model with pi_h correcting), one column per task; Fig. 18 is
+  drawn the same way (HG-DAgger with and without the demos beside STEER,
+  the reference humans and the default simulated human as its rows).
 - Table 3: each algorithm's final success (the last evaluation, mean over
   seeds and tasks) and area under the curve under each human model, and its
   rank by each (1 = best; ties share the mean rank).
@@ -84,8 +86,9 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
             if i == len(humans) - 1:
                 ax.set_xlabel("environment steps")
     shared_legend(fig, axes, fontsize=7)
-    caption = _caption(metrics, scale, sources, "Rows: the human model intervening (a gating model deciding when, "
-                       "pi_h correcting).")
+    rows_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
+                                   "pi_h correcting).")
+    caption = _caption(metrics, scale, sources, rows_text)
     fig.suptitle(target.title, fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 0.84, 1))
     footnote(fig, caption)

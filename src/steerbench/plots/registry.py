@@ -4,8 +4,9 @@ A target's name (``fig5``) is its file name under ``figures/`` (the shipped
 reproduction) and ``results/<scale>/figures/`` (a scale's own results).  Its
 entry says what it reads (``signals``: the intervention data's per-step
 signals tables, one per task; ``runs``: the learning runs' ``metrics.csv``;
-``takeover_points``: their ``takeover_points.csv``), which
-runs it shows (algorithms and human model), and the function that draws it
+``takeover_points``: their ``takeover_points.csv``; ``run_settings``: their
+``run.json``, the resolved settings each run used), which runs it shows
+(algorithms, human models, optionally tasks), and the function that draws it
 (``module:function``, imported only when it renders, so that the Snakefile
 reads this list without importing matplotlib).  Two hops from a target's name
 to its code: this entry, then its ``draw`` function.
@@ -30,6 +31,8 @@ FIG5_ALGORITHMS = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
 FIG10_ALGORITHMS = ("steer", "pvp", "sirius", "iwr")
 ALL_ALGORITHMS = FIG5_ALGORITHMS + ("pvp", "iwr", "sirius")
 FIG11_ALGORITHMS = ("steer", "steer_no_decay", "hg_dagger", "hil")
+FIG18_ALGORITHMS = ("hg_dagger", "hg_dagger_no_offline", "steer")
+FIG19_ALGORITHMS = ("rlif", "rlif_task_reward", "steer")
 GATE_MODELS = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")  # the paper's four, then two
 REFERENCE_HUMANS = "panel"  # the synthetic panel live in the loop; real people's runs where they exist
 
@@ -38,7 +41,7 @@ REFERENCE_HUMANS = "panel"  # the synthetic panel live in the loop; real people'
 class Target:
     name: str
     kind: str  # "figure" (pdf, png, md) or "table" (csv, md)
-    reads: str  # "signals", "runs" (their metrics.csv) or "takeover_points" (their takeover_points.csv)
+    reads: str  # "signals", "runs" (metrics.csv), "takeover_points" (takeover_points.csv), "run_settings" (run.json)
     draw: str  # "module:function" under steerbench, or "fit-humans" for the fit's own tables
     title: str
     shows: str  # what the paper's figure or table shows, for the caption and the docs
@@ -46,7 +49,18 @@ class Target:
     human: str | None = None  # the human model of the runs shown
     _: KW_ONLY  # the rest by name only (a dict given by position once landed in `humans`)
     humans: tuple[str, ...] = ()  # or several (the figures that compare human models), in display order
+    tasks: tuple[str, ...] = ()  # the tasks shown; empty: every task of the grid
     options: dict = field(default_factory=dict)  # passed to the draw function (value column, axis label, ...)
+
+    def draws_run(self, run: dict) -> bool:
+        """Whether a grid run (a dict with task, algorithm, human, seed) is one this target draws."""
+        return (run["algorithm"] in self.algorithms and (run["human"] == self.human or run["human"] in self.humans)
+                and (not self.tasks or run["task"] in self.tasks))
+
+    @property
+    def run_file(self) -> str:
+        """The file of each run this target reads."""
+        return {"runs": "metrics.csv", "takeover_points": "takeover_points.csv", "run_settings": "run.json"}[self.reads]
 
     def render(self, sources: "Sources", out_stem: str | Path, scale: str) -> list[Path]:
         """Draw this target from ``sources`` into ``out_stem``.* (imports its module now)."""
@@ -129,6 +143,21 @@ _TARGETS = (
            "Intervention rate against environment steps, simulated against reference humans (Fig. 16)",
            "the share of steps under takeover as training goes, each simulated model beside the reference",
            ALL_ALGORITHMS, humans=(REFERENCE_HUMANS,) + GATE_MODELS + ("perfect_expert",)),
+    Target("fig18", "figure", "runs", "plots.human_models:render_fig11",
+           "HG-DAgger with and without offline data beside STEER (Fig. 18)",
+           "success against env steps of HG-DAgger, HG-DAgger without the demos and STEER, with the reference "
+           "humans live and with the default simulated human", FIG18_ALGORITHMS, humans=(REFERENCE_HUMANS, "stagnation"),
+           options={"rows": "Rows: who intervenes (the reference humans live, or the default simulated human: the "
+                    "stagnation gate deciding when, pi_h correcting)."}),
+    Target("fig19", "figure", "runs", "plots.run_curves:render_run_curves",
+           "RLIF without and with the task reward against STEER, perfect expert intervening (Fig. 19)",
+           "success against env steps of RLIF (intervention penalty only), RLIF with the task reward added, and "
+           "STEER, with pi_h = pi* intervening, on Lift and Can (the paper's two settings)",
+           FIG19_ALGORITHMS, "perfect_expert", tasks=("lift", "can")),
+    Target("table4", "table", "run_settings", "plots.hyperparameters:render_table4",
+           "The hyper-parameters the runs used (Table 4)",
+           "every setting of the shipped grid runs, from their recorded resolved settings, beside the paper's Table 4",
+           ALL_ALGORITHMS, "stagnation"),
     Target("headline", "table", "runs", "plots.run_curves:render_headline",
            "STEER's improvement in final success and the human effort to a success threshold",
            "the paper's two claims: about 52 % higher final success, about half the intervention effort",

@@ -210,10 +210,12 @@ def missing_runs_text(missing, no_expert=()) -> str:
         if task in no_expert:
             parts.append(f"{task}: all {len(rows)}, which wait for a {task} expert (none yet)")
             continue
-        per_algorithm = rows.groupby("algorithm", sort=False)["seed"].apply(
+        several_humans = table["human"].nunique() > 1  # then each group names its human model too
+        per_run = rows.groupby(["algorithm", "human"], sort=False)["seed"].apply(
             lambda seeds: ",".join(str(s) for s in sorted(seeds)))
-        parts.append(f"{task}: " + "; ".join(f"{algorithm_styles().get(a, (a,))[0]} seed {s}"
-                                             for a, s in per_algorithm.items()))
+        parts.append(f"{task}: " + "; ".join(
+            f"{algorithm_styles().get(a, (a,))[0]}{f' ({h})' if several_humans else ''} seed {s}"
+            for (a, h), s in per_run.items()))
     return f"Runs not yet shipped ({len(table)}): " + " | ".join(parts) + "."
 
 

@@ -1,0 +1,131 @@
+"""Figs. 11, 12, 16, 18, 19 and Tables 3 and 4 from small made-up runs: panels, legend entries, lines, numbers."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import matplotlib.pyplot as plt
+import pandas as pd
+import pytest
+
+from steerbench.errors import InputError
+from steerbench.plots.registry import Sources, target
+
+SETTINGS = {"env": {"task": "lift", "action_mode": "position", "horizon": 100},
+            "runs": {"total_steps": 2000, "eval_episodes": 20, "replay_capacity": 1000000,
+                     "sac": {"hidden_dims": [256, 256, 256], "actor_lr": 3e-4, "critic_lr": 3e-4, "discount": 0.99,
+                             "tau": 0.005, "utd_ratio": 2, "batch_size": 256, "num_qs": 2},
+                     "bc": {"hidden_dims": [256, 256, 256], "lr": 3e-4, "batch_size": 256}},
+            "algorithm": {}}
+
+
+def write_run(root, task, algorithm, human, seed, final, algorithm_settings=None, utd=2):
+    """A run folder with metrics.csv (success 0 -> final) and a run.json with its resolved settings."""
+    folder = root / "runs" / task / algorithm / human / f"seed{seed}"
+    folder.mkdir(parents=True)
+    pd.DataFrame({"env_step": [0, 1000, 2000], "success_rate": [0.0, final / 2, final], "interventions": [0, 4, 6],
+                  "intervention_steps": [0, 40, 60], "intervention_rate": [0.0, 0.2, 0.1 + 0.1 * (human == "panel")]}
+                 ).to_csv(folder / "metrics.csv", index=False)
+    settings = copy.deepcopy(SETTINGS)
+    settings["env"]["task"] = task
+    settings["runs"]["sac"]["utd_ratio"] = utd
+    settings["algorithm"] = algorithm_settings or {}
+    (folder / "run.json").write_text(json.dumps({
+        "settings": settings, "protocol": 2, "git_revision": "abc1234def", "seed": seed,
+        "human_model": {"source": f"simulated human: {human}", "parameters": "fitted",
+                        "gate": {"k": 17, "delta": 0.0, "alpha": 0.03, "beta": 0.01}},
+        "experts": {"dir": "results/x", "pi_h_test_success": 0.59}}))
+    return folder
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures a render draws, kept open for inspection (plt.close is a no-op meanwhile)."""
+    figures = []
+    monkeypatch.setattr(plt, "close", lambda fig=None: figures.append(fig))
+    return figures
+
+
+def test_fig18_has_a_row_per_human_and_the_three_algorithms_in_the_legend(tmp_path, drawn):
+    finals = {"hg_dagger": 0.6, "hg_dagger_no_offline": 0.2, "steer": 0.8}
+    folders = [write_run(tmp_path, "lift", a, h, s, final) for a, final in finals.items()
+               for h in ("panel", "stagnation") for s in (0, 1)]
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",),
+                      missing=("lift/steer/panel/seed2", "lift/steer/stagnation/seed2"))
+    written = target("fig18").render(sources, tmp_path / "fig18", "test")
+    assert [p.suffix for p in written] == [".pdf", ".png", ".md"]
+    fig = drawn[0]
+    panels = [ax for ax in fig.axes if ax.get_lines()]
+    assert [ax.get_ylabel() for ax in panels] == ["reference (synthetic panel)\nsuccess", "stagnation\nsuccess"]
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["HG-DAgger", "HG-DAgger (no offline)", "STEER"]
+    assert list(panels[0].get_lines()[2].get_ydata()) == pytest.approx([0.0, 0.4, 0.8])  # STEER's mean curve
+    footnote = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")  # the footnote wraps
+    assert "Rows: who intervenes" in footnote and "STEER (panel) seed 2; STEER (stagnation) seed 2" in footnote
+    page = (tmp_path / "fig18.md").read_text()
+    assert "| reference (synthetic panel) | lift | HG-DAgger (no offline) | 0.20 | 2 |" in page
+
+
+def test_fig19_draws_only_its_tasks_and_the_perfect_expert_runs(tmp_path, drawn):
+    fig19 = target("fig19")
+    assert fig19.draws_run({"task": "can", "algorithm": "rlif_task_reward", "human": "perfect_expert", "seed": 0})
+    assert not fig19.draws_run({"task": "square", "algorithm": "rlif", "human": "perfect_expert", "seed": 0})
+    assert not fig19.draws_run({"task": "lift", "algorithm": "rlif", "human": "stagnation", "seed": 0})
+    folders = [write_run(tmp_path, t, a, "perfect_expert", 0, 0.5) for t in ("lift", "can")
+               for a in ("rlif", "rlif_task_reward", "steer")]
+    fig19.render(Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can")),
+                 tmp_path / "fig19", "test")
+    fig = drawn[0]
+    assert [ax.get_title() for ax in fig.axes if ax.get_title()] == ["Lift", "Can"]
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["RLIF", "RLIF + task reward", "STEER"]
+
+
+def test_table3_fig12_and_fig16_compare_each_model_with_the_reference(tmp_path, drawn):
+    finals = {"panel": {"steer": 0.9, "hil": 0.5, "hg_dagger": 0.1},
+              "random": {"steer": 0.2, "hil": 0.6, "hg_dagger": 0.4}}
+    folders = [write_run(tmp_path, "lift", a, h, s, final) for h, per in finals.items() for a, final in per.items()
+               for s in (0, 1)]
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",))
+    target("table3").render(sources, tmp_path / "table3", "test")
+    table = pd.read_csv(tmp_path / "table3.csv").set_index(["human", "algorithm"])
+    assert table.loc[("panel", "steer"), "rank_final"] == 1 and table.loc[("random", "steer"), "rank_final"] == 3
+    assert "| STEER | 1 (0.90; AUC rank 1) | 3 (0.20; AUC rank 3) |" in (tmp_path / "table3.md").read_text()
+    target("fig12").render(sources, tmp_path / "fig12", "test")
+    assert "| random | 3 | -0.50 |" in (tmp_path / "fig12.md").read_text().replace("−", "-")
+    target("fig16").render(sources, tmp_path / "fig16", "test")
+    labels = {line.get_label() for ax in drawn[-1].axes for line in ax.get_lines()}
+    assert {"reference (synthetic panel)", "random"} <= labels
+
+
+def test_table4_reads_the_runs_settings_beside_the_papers_values(tmp_path):
+    folders = [write_run(tmp_path, "lift", "steer", "stagnation", s, 0.5, {"lambda_0": 1.0, "decay": 5e-4})
+               for s in (0, 1)]
+    folders += [write_run(tmp_path, "lift", "hil", "stagnation", 0, 0.5, {"interventions_to_offline": True}, utd=5)]
+    folders += [write_run(tmp_path, "can", "steer", "stagnation", 0, 0.5, {"lambda_0": 1.0, "decay": 1e-4})]
+    folders += [write_run(tmp_path, "can", "steer", "panel", 1, 0.5, {"lambda_0": 9.0})]  # not table4's human
+    sources = Sources(runs=tuple(str(f / "run.json") for f in folders), tasks=("lift", "can"))
+    target("table4").render(sources, tmp_path / "table4", "test")
+    table = pd.read_csv(tmp_path / "table4.csv", keep_default_na=False).set_index(["parameter", "task"])
+    assert table.loc[("UTD ratio", "lift"), "value"] == "2 (2 runs) / 5 (1 runs)"  # runs that disagree say so
+    assert table.loc[("UTD ratio", "lift"), "paper"] == "5"
+    assert table.loc[("BC decay rate (epsilon)", "can"), "value"] == "0.0001"
+    assert table.loc[("BC weight (initial lambda_0)", "can"), "value"] == "1"  # the panel run is not read
+    assert table.loc[("hidden layers", "lift"), "value"] == "3 x 256"
+    assert table.loc[("stagnation window (k)", "lift"), "value"] == "17"
+    assert table.loc[("seeds per algorithm", "lift"), "value"] == "1-2"
+    assert table.loc[("interventions_to_offline", "lift"), "section"] == "HIL"
+    assert ("interventions_to_offline", "can") not in table.index  # no HIL run on Can
+    page = (tmp_path / "table4.md").read_text()
+    assert "| core RL | discount | 0.99 | 0.99 | 0.99 |" in page and "git revision(s) abc1234" in page
+
+
+def test_table4_refuses_files_that_are_not_a_runs_record(tmp_path):
+    from steerbench.plots.hyperparameters import read_run_records
+
+    with pytest.raises(InputError, match="not a run's run.json"):
+        read_run_records([tmp_path / "settings.json"])
+    folder = tmp_path / "runs" / "lift" / "steer" / "stagnation" / "seed0"
+    folder.mkdir(parents=True)
+    (folder / "run.json").write_text(json.dumps({"seed": 0}))
+    with pytest.raises(InputError, match=r"run.json: no 'settings'"):
+        read_run_records([folder / "run.json"])
