@@ -31,13 +31,14 @@ from pathlib import Path
 
 import numpy as np
 
-from steerbench.algorithms import LearnerSpec, make_algorithm
+from steerbench.algorithms import LearnerSettings, LearnerSpec, make_algorithm
 from steerbench.config import dataclass_from_mapping, load_config_file, resolve_scale, run_settings_for
 from steerbench.data.demos import load_demos, write_demos
 from steerbench.data.scripted_demos import DemoConfig, DemoJob, collect_demos, env_args
 from steerbench.envs.tasks import ACTION_DIMS, EnvConfig, ManipulationEnv, obs_key_dims
 from steerbench.runs.evaluation import evaluate
 from steerbench.runs.loop import InteractiveLoop, RunConfig
+from steerbench.settings_check import runs_block
 
 BUDGETS = {"lift": 20_000, "can": 30_000, "square": 30_000}  # the three-task grid's lite budgets
 FAMILIES = {"sac": "steer", "bc": "hg_dagger"}
@@ -66,12 +67,12 @@ def evaluation_ms(algorithm, env: ManipulationEnv, episodes: int = 3) -> float:
     return 1000 * (time.perf_counter() - start) / (episodes * result["episode_length"])
 
 
-def training_ms(name: str, env_config: EnvConfig, run: RunConfig, demos, steps: int, folder: Path) -> dict:
-    config = replace(run, total_steps=200 + steps, start_training=200, eval_every=10 * (200 + steps),
-                     eval_episodes=1, log_every=10 * (200 + steps))
-    spec = LearnerSpec(obs_dim=demos.observations.shape[1], action_dim=demos.actions.shape[1], demos=demos, seed=0,
-                       sac=config.sac, bc=config.bc, replay_capacity=config.replay_capacity,
-                       start_training=config.start_training)
+def training_ms(name: str, env_config: EnvConfig, run: RunConfig, learner: LearnerSettings, demos, steps: int,
+                folder: Path) -> dict:
+    config = replace(run, total_steps=200 + steps, eval_every=10 * (200 + steps), eval_episodes=1,
+                     log_every=10 * (200 + steps))
+    spec = LearnerSpec.of(replace(learner, start_training=200), obs_dim=demos.observations.shape[1],
+                          action_dim=demos.actions.shape[1], demos=demos, seed=0)
     algorithm = make_algorithm(name, spec, {})
     loop = InteractiveLoop(ManipulationEnv(env_config), ManipulationEnv(env_config), algorithm, None, config,
                            folder / name, record={"settings": {}}, log=lambda *_: None)
@@ -94,11 +95,11 @@ def main() -> None:
         for task in args.tasks:
             settings = run_settings_for(resolved, task, "steer")
             env_config = dataclass_from_mapping(EnvConfig, settings["env"], "env")
-            run = dataclass_from_mapping(RunConfig, settings["runs"], "runs")
+            run, learner = runs_block(settings["runs"])
             demos = demos_for(env_config, Path(tmp))
             entry = {"horizon": env_config.resolved_horizon, "budget": BUDGETS[task], "families": {}}
             for family, name in FAMILIES.items():
-                timing = training_ms(name, env_config, run, demos, args.train_steps, Path(tmp) / task)
+                timing = training_ms(name, env_config, run, learner, demos, args.train_steps, Path(tmp) / task)
                 eval_ms = evaluation_ms(timing["algorithm"], ManipulationEnv(env_config))
                 train_ms = sum(timing["ms"].values()) + human_ms
                 shares = {}

@@ -30,10 +30,10 @@ import jax
 import numpy as np
 
 from steerbench.algorithms import LearnerSpec, Transition, make_algorithm
-from steerbench.config import dataclass_from_mapping, load_config_file, resolve_scale, run_settings_for
+from steerbench.config import load_config_file, resolve_scale, run_settings_for
 from steerbench.data.demos import Transitions
 from steerbench.provenance import provenance
-from steerbench.runs.loop import RunConfig
+from steerbench.settings_check import runs_block
 
 ALGORITHMS = ("steer", "steer_no_decay", "hil", "rlif", "pvp", "hg_dagger", "iwr", "sirius")
 HUMAN_MODELS = 8  # stagnation, q_value, action_diff, random, boltzmann, probit, perfect_expert, panel
@@ -53,9 +53,9 @@ def fake_demos(rng: np.random.Generator, episodes: int = 25, length: int = 60) -
 
 def time_learner(name: str, settings: dict, updates: int, fill: int = 3000) -> dict:
     rng = np.random.default_rng(0)
-    run = dataclass_from_mapping(RunConfig, settings["runs"], "runs")
-    spec = LearnerSpec(obs_dim=OBS_DIM, action_dim=ACTION_DIM, demos=fake_demos(rng), seed=0, sac=run.sac, bc=run.bc,
-                       replay_capacity=100_000, start_training=0)
+    _, learner = runs_block(settings["runs"])
+    spec = LearnerSpec(obs_dim=OBS_DIM, action_dim=ACTION_DIM, demos=fake_demos(rng), seed=0, sac=learner.sac,
+                       bc=learner.bc, replay_capacity=100_000, start_training=0)
     learner = make_algorithm(name, spec, settings["algorithm"])
     observation = rng.normal(size=OBS_DIM).astype(np.float32)
     for step in range(fill):  # a takeover of 10 steps in every 100

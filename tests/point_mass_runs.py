@@ -12,7 +12,7 @@ import numpy as np
 
 from steerbench.agents.bc import BCConfig
 from steerbench.agents.sac import SACConfig
-from steerbench.algorithms import LearnerSpec, make_algorithm
+from steerbench.algorithms import LearnerSettings, LearnerSpec, make_algorithm
 from point_mass import PointMassEnv, point_mass_demos
 from steerbench.runs.loop import InteractiveLoop, RunConfig
 from steerbench.runs.mixture import Decision
@@ -40,15 +40,20 @@ class ScriptedHuman:
 
 
 def tiny_run_config(**changes) -> RunConfig:
-    base = dict(total_steps=300, start_training=50, eval_every=100, eval_episodes=4, log_every=100,
-                replay_capacity=2000, sac=TINY_SAC, bc=TINY_BC)
+    base = dict(total_steps=300, eval_every=100, eval_episodes=4, log_every=100)
     return RunConfig(**{**base, **changes})
 
 
-def point_mass_loop(name: str, out_dir, seed: int = 0, config: RunConfig | None = None, log=lambda *_: None):
+def tiny_learner_settings(**changes) -> LearnerSettings:
+    base = dict(start_training=50, replay_capacity=2000, sac=TINY_SAC, bc=TINY_BC)
+    return LearnerSettings(**{**base, **changes})
+
+
+def point_mass_loop(name: str, out_dir, seed: int = 0, config: RunConfig | None = None,
+                    learner: LearnerSettings | None = None, log=lambda *_: None):
     config = config or tiny_run_config()
-    spec = LearnerSpec(obs_dim=2, action_dim=1, demos=point_mass_demos(3), seed=seed, sac=config.sac,
-                       bc=config.bc, replay_capacity=config.replay_capacity, start_training=config.start_training)
+    spec = LearnerSpec.of(learner or tiny_learner_settings(), obs_dim=2, action_dim=1, demos=point_mass_demos(3),
+                          seed=seed)
     algorithm = make_algorithm(name, spec, {})
     return InteractiveLoop(PointMassEnv(), PointMassEnv(), algorithm, ScriptedHuman(), config, out_dir, seed=seed,
                            record={"settings": {"algorithm": name, "seed": seed}}, source="simulated human: scripted",

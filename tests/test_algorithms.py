@@ -435,10 +435,11 @@ def test_a_diverging_run_stops_at_the_first_non_finite_value_and_keeps_its_check
 
     from steerbench.errors import DivergedError
 
-    from point_mass_runs import tiny_run_config
+    from point_mass_runs import tiny_learner_settings, tiny_run_config
 
-    config = tiny_run_config(total_steps=400, sac=replace(TINY_SAC, actor_lr=1e6, critic_lr=1e6))
-    loop = point_mass_loop("hil", tmp_path, config=config)
+    config = tiny_run_config(total_steps=400)
+    learner = tiny_learner_settings(sac=replace(TINY_SAC, actor_lr=1e6, critic_lr=1e6))
+    loop = point_mass_loop("hil", tmp_path, config=config, learner=learner)
     with pytest.raises(DivergedError, match=r"^run diverged at env step (\d+): .* is .*last finite checkpoint") as error:
         loop.run()
     import re

@@ -181,18 +181,20 @@ def test_a_grid_task_outside_the_scale_is_refused(config):
 
 def test_run_settings_pick_per_task_values(config):
     from steerbench.algorithms import algorithm_config
-    from steerbench.config import dataclass_from_mapping, run_settings_for
-    from steerbench.runs.loop import RunConfig
+    from steerbench.config import run_settings_for
+    from steerbench.settings_check import runs_block
 
     resolved = resolve_scale(config, "paper")
     lift, can = (run_settings_for(resolved, task, "steer") for task in ("lift", "can"))
     assert lift["algorithm"]["decay"] == 5e-4 and can["algorithm"]["decay"] == 1e-4  # Table 4
     assert algorithm_config("steer", can["algorithm"]).decay == 1e-4
-    run = dataclass_from_mapping(RunConfig, lift["runs"], "runs")
-    assert run.total_steps == 40000 and run.sac.utd_ratio == 5 and run.sac.bc_weight == 0.0
+    run, learner = runs_block(lift["runs"])
+    assert run.total_steps == 40000 and learner.sac.utd_ratio == 5 and learner.sac.bc_weight == 0.0
     assert set(lift) == {"env", "runs", "algorithm", "humans"} and "grid" not in lift["runs"]
     with pytest.raises(ConfigError, match=r"runs.sac.utd_ratio: expected an integer"):
-        dataclass_from_mapping(RunConfig, {**lift["runs"], "sac": {"utd_ratio": "five"}}, "runs")
+        runs_block({**lift["runs"], "sac": {"utd_ratio": "five"}})
+    with pytest.raises(ConfigError, match=r"runs: unknown key\(s\) \['sack'\]; expected some of \[.*'eval_every'.*'sac'"):
+        runs_block({**lift["runs"], "sack": {}})  # one block, two layers: a key neither knows is refused
 
 
 def test_placement_is_per_task_and_absent_when_null(config):

@@ -76,15 +76,22 @@ def _check_type(value: Any, annotation: Any, where: str) -> Any:
     return value
 
 
-def dataclass_from_mapping(cls: type, mapping: Any, where: str) -> Any:
-    """Build dataclass ``cls`` from a mapping, naming ``where.field`` in every error."""
+def _check_keys(mapping: Any, known: set[str], where: str) -> None:
     if not isinstance(mapping, dict):
         raise ConfigError(f"{where}: expected a mapping, got {mapping!r}")
-    hints = typing.get_type_hints(cls)
-    known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(mapping) - known)
     if unknown:
         raise ConfigError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(known)}")
+
+
+def _field_names(cls: type) -> set[str]:
+    return {f.name for f in dataclasses.fields(cls)}
+
+
+def dataclass_from_mapping(cls: type, mapping: Any, where: str) -> Any:
+    """Build dataclass ``cls`` from a mapping, naming ``where.field`` in every error."""
+    _check_keys(mapping, _field_names(cls), where)
+    hints = typing.get_type_hints(cls)
     values = {name: _check_type(value, hints[name], f"{where}.{name}") for name, value in mapping.items()}
     try:
         return cls(**values)
@@ -98,6 +105,14 @@ def dataclass_from_mapping(cls: type, mapping: Any, where: str) -> Any:
         elif not message.startswith(where):
             message = f"{where}: {message}"
         raise ConfigError(message) from None
+
+
+def dataclasses_from_mapping(classes: tuple[type, ...], mapping: Any, where: str) -> tuple:
+    """One block that configures several layers, split by field name: each of ``classes`` built from its own
+    fields' keys (as :func:`dataclass_from_mapping` would), a key none of them has refused."""
+    _check_keys(mapping, set().union(*map(_field_names, classes)), where)
+    return tuple(dataclass_from_mapping(cls, {key: value for key, value in mapping.items() if key in _field_names(cls)},
+                                        where) for cls in classes)
 
 
 def deep_merge(base: dict, override: dict) -> dict:

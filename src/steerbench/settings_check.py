@@ -10,7 +10,9 @@ run of the grid, and raises one :class:`ConfigError` that names each bad
 setting; the Snakefile calls it while it builds the DAG.
 
 :func:`run_job` is the one parser of a run's settings, shared by
-``steerbench run`` and the check.
+``steerbench run`` and the check; :func:`runs_block` types its ``runs:``
+block, which configures two layers: the loop's schedule and what every
+learner shares.
 """
 
 from __future__ import annotations
@@ -18,8 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from .config import (ConfigError, algorithm_block_for_task, dataclass_from_mapping, demo_block_for_task, env_block_for_task,
-                     expert_block_for_task, run_grid, run_settings_for)
+from .config import (ConfigError, algorithm_block_for_task, dataclass_from_mapping, dataclasses_from_mapping,
+                     demo_block_for_task, env_block_for_task, expert_block_for_task, run_grid, run_settings_for)
 from .errors import InputError
 
 RUN_SETTINGS_KEYS = ("env", "runs", "algorithm", "humans")
@@ -27,10 +29,11 @@ RUN_SETTINGS_KEYS = ("env", "runs", "algorithm", "humans")
 
 @dataclass(frozen=True)
 class RunJob:
-    """A run's typed settings: environment, loop, the algorithm's block, the simulated human and the panel."""
+    """A run's typed settings: environment, loop, learners, the algorithm's block, the simulated human and the panel."""
 
     env: Any  # envs.tasks.EnvConfig
-    run: Any  # runs.loop.RunConfig
+    run: Any  # runs.loop.RunConfig: the loop's half of the runs: block
+    learner: Any  # algorithms.base.LearnerSettings: the learners' half of the runs: block
     algorithm: Any  # the algorithm's config dataclass
     human: Any  # humans.models.SimulatedHumanConfig
     panel: Any  # humans.panel.PanelConfig
@@ -44,13 +47,21 @@ def run_job(settings: Any, task: str, algorithm: str, human: str | None = None) 
     return RunJob(**parts)
 
 
+def runs_block(runs: Any, where: str = "runs") -> tuple:
+    """The ``runs:`` block of one run (``config.run_block_for_task``) typed as its two halves: the loop's schedule
+    (``runs.loop.RunConfig``) and the settings every learner shares (``algorithms.base.LearnerSettings``)."""
+    from .algorithms.base import LearnerSettings
+    from .runs.loop import RunConfig
+
+    return dataclasses_from_mapping((RunConfig, LearnerSettings), runs, where)
+
+
 def _run_parts(settings: Any, task: str, algorithm: str, human: str | None) -> tuple[dict, list[str]]:
     """Each part of a run's settings typed on its own, so that every bad part is reported, not the first only."""
     from .algorithms import algorithm_config
     from .envs.tasks import EnvConfig
     from .humans.models import SimulatedHumanConfig
     from .humans.panel import PanelConfig
-    from .runs.loop import RunConfig
 
     if not isinstance(settings, dict) or set(settings) != set(RUN_SETTINGS_KEYS):
         raise ConfigError(f"--settings: expected a mapping with keys {list(RUN_SETTINGS_KEYS)}")
@@ -66,7 +77,7 @@ def _run_parts(settings: Any, task: str, algorithm: str, human: str | None) -> t
 
     builders = {
         "env": env,
-        "run": lambda: dataclass_from_mapping(RunConfig, settings["runs"], "runs"),
+        "runs": lambda: runs_block(settings["runs"]),
         "algorithm": lambda: algorithm_config(algorithm, settings["algorithm"]),
         "human": lambda: dataclass_from_mapping(
             SimulatedHumanConfig, {k: humans[k] for k in ("parameters", "gates", "action_noise")}, "humans"),
@@ -77,6 +88,7 @@ def _run_parts(settings: Any, task: str, algorithm: str, human: str | None) -> t
         _collect(problems, lambda: _check_human(human))
     for name, build in builders.items():
         parts[name] = _collect(problems, build)
+    parts["run"], parts["learner"] = parts.pop("runs") or (None, None)
     return parts, problems
 
 

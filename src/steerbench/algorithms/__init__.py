@@ -6,6 +6,7 @@ settings)`` builds one.  See :mod:`.base` for what an algorithm implements.
 
 from . import hg_dagger, hil, iwr, pvp, rlif, sirius, steer  # noqa: F401  (registration)
 from ..runs.learner import Transition
-from .base import ALGORITHMS, Algorithm, LearnerSpec, algorithm_config, make_algorithm
+from .base import ALGORITHMS, Algorithm, LearnerSettings, LearnerSpec, algorithm_config, make_algorithm
 
-__all__ = ["ALGORITHMS", "Algorithm", "LearnerSpec", "Transition", "algorithm_config", "make_algorithm"]
+__all__ = ["ALGORITHMS", "Algorithm", "LearnerSettings", "LearnerSpec", "Transition", "algorithm_config",
+           "make_algorithm"]

@@ -10,6 +10,11 @@ answers four questions:
 - ``update(env_step)``: the learning done after one env step (one jitted call);
 - ``state()`` / ``load_state()``: everything needed to resume exactly.
 
+What every algorithm is built from is a :class:`LearnerSpec`: the problem
+(observation and action sizes, demos, seed) and the :class:`LearnerSettings`
+all algorithms share, the learners' half of the ``runs:`` block (the loop's
+half is ``runs.loop.RunConfig``; the loop never sees this one).
+
 Two families share the rest.  :class:`SACLearner` is RLPD (SAC with a
 LayerNorm critic ensemble, ``utd_ratio`` critic steps per env step, half of
 every minibatch from the demos: ``agents/sac.py``); STEER, HIL and RLIF are
@@ -40,17 +45,41 @@ from ..runs.learner import Transition
 
 
 @dataclass(frozen=True)
-class LearnerSpec:
-    """What the loop gives every algorithm: the problem's shape, the demos and the shared learner settings."""
+class LearnerSettings:
+    """The learners' half of the ``runs:`` block: what every algorithm shares.  Defaults: the paper's Table 4.
+
+    ``sac`` is the learning core of the SAC family, ``bc`` that of the BC
+    family; each algorithm uses its family's.  The block's other half, the
+    loop's schedule, is :class:`steerbench.runs.loop.RunConfig`
+    (``settings_check.runs_block`` types the block as the two).
+    """
+
+    start_training: int = 1_000  # env steps before the first update
+    replay_capacity: int = 1_000_000
+    sac: SACConfig = field(default_factory=SACConfig)
+    bc: BCConfig = field(default_factory=BCConfig)
+
+    def __post_init__(self) -> None:
+        if self.replay_capacity < 1:
+            raise ValueError(f"runs.replay_capacity: expected a positive integer, got {self.replay_capacity}")
+        if self.start_training < 0:
+            raise ValueError(f"runs.start_training: expected a non-negative integer, got {self.start_training}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LearnerSpec(LearnerSettings):
+    """What an algorithm is built from: the shared settings (:class:`LearnerSettings`' fields) and the problem,
+    its observation and action sizes, the demos and the seed."""
 
     obs_dim: int
     action_dim: int
     demos: Transitions
     seed: int
-    sac: SACConfig = field(default_factory=SACConfig)
-    bc: BCConfig = field(default_factory=BCConfig)
-    replay_capacity: int = 1_000_000
-    start_training: int = 1_000  # env steps before the first update
+
+    @classmethod
+    def of(cls, settings: LearnerSettings, **problem) -> LearnerSpec:
+        """The spec for ``problem`` (``obs_dim``, ``action_dim``, ``demos``, ``seed``) under ``settings``."""
+        return cls(**{f.name: getattr(settings, f.name) for f in fields(LearnerSettings)}, **problem)
 
 
 class Algorithm(ABC):

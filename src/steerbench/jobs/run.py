@@ -39,9 +39,8 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
     env, eval_env = ManipulationEnv(env_config), ManipulationEnv(env_config)
     supervisor = human_for_run(human, bundle, load_fit(fitted), human_config, seed=seed, env=env,
                                panel=panel_config, participant=seed % panel_config.participants)
-    spec = LearnerSpec(obs_dim=demo_data.observations.shape[1], action_dim=action_dim, demos=demo_data, seed=seed,
-                       sac=run_config.sac, bc=run_config.bc, replay_capacity=run_config.replay_capacity,
-                       start_training=run_config.start_training)
+    spec = LearnerSpec.of(job.learner, obs_dim=demo_data.observations.shape[1], action_dim=action_dim,
+                          demos=demo_data, seed=seed)
     learner = make_algorithm(algorithm, spec, settings["algorithm"])
     source = "synthetic panel" if human == "panel" else f"simulated human: {human}"
     star, human_policy = bundle.selection["pi_star"], bundle.selection["pi_h"]

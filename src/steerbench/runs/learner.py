@@ -1,7 +1,10 @@
 """What the loop hands a learner (:class:`Transition`) and what it asks of one (:class:`Learner`).
 
 The learning algorithms (``steerbench.algorithms``) implement :class:`Learner`;
-the loop knows nothing else about them.
+the loop knows nothing else about them: not their configs (the learners' half of
+the ``runs:`` block reaches them when they are built, never through the loop),
+not their agents' types (a checkpoint needs only ``runs.checkpoint.Networks``),
+not the names of their diagnostics (whatever ``update`` returns is printed).
 """
 
 from __future__ import annotations
@@ -31,7 +34,8 @@ class Transition:
 class Learner(Protocol):
     @property
     def policy(self):
-        """The agent whose deterministic policy is evaluated and checkpointed (has ``eval_actions``)."""
+        """The agent whose deterministic policy is evaluated (``eval_actions``) and checkpointed
+        (:class:`~steerbench.runs.checkpoint.Networks`: an ``actor``, and a ``critic`` where it has one)."""
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         """The learner's proposed action for one observation."""
@@ -40,7 +44,12 @@ class Learner(Protocol):
         """Store the executed transition wherever this learner keeps it."""
 
     def update(self, env_step: int) -> dict:
-        """Learn after env step ``env_step`` (1-based); diagnostics, empty when nothing was learned."""
+        """Learn after env step ``env_step`` (1-based); diagnostics, empty when nothing was learned.
+
+        The diagnostics are this learner's own (losses, temperature, STEER's pair weight, ...): the
+        loop checks every float among them for divergence, and prints the scalar ones by name in
+        its progress lines and ``diagnostics.csv``.
+        """
 
     def state(self) -> dict:
         """Everything needed to continue exactly (agent, buffers, generators)."""

@@ -31,7 +31,7 @@ import json
 import pickle
 import time
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -39,8 +39,6 @@ import jax
 import numpy as np
 import pandas as pd
 
-from ..agents.bc import BCConfig
-from ..agents.sac import SACConfig
 from ..errors import DivergedError, InputError
 from ..data.interventions import write_interventions
 from ..fileio import atomic_write_bytes, atomic_write_csv, atomic_write_text
@@ -58,25 +56,25 @@ RECENT_EPISODES = 20
 
 @dataclass(frozen=True)
 class RunConfig:
-    """``runs:`` block for one task (its budget picked out).  Learner defaults are the paper's Table 4."""
+    """The loop's half of the ``runs:`` block for one task (its budget picked out): the schedule.
+
+    The block's other half, what every learner shares (``start_training``,
+    ``replay_capacity`` and the ``sac`` and ``bc`` cores), is
+    :class:`steerbench.algorithms.base.LearnerSettings`; the loop never sees it
+    (``settings_check.runs_block`` types the block as the two).
+    """
 
     total_steps: int = 40_000  # env steps (the paper: about 40k in simulation)
-    start_training: int = 1_000  # env steps before the first update
     eval_every: int = 2_000
     eval_episodes: int = 20
     eval_seed: int = 300_000  # evaluation episode j resets with eval_seed + j (apart from the experts' seeds)
-    replay_capacity: int = 1_000_000
     rate_window: int = 1_000  # env steps over which intervention_rate is measured
     log_every: int = 1_000
-    sac: SACConfig = field(default_factory=SACConfig)
-    bc: BCConfig = field(default_factory=BCConfig)
 
     def __post_init__(self) -> None:
-        for name in ("total_steps", "eval_every", "eval_episodes", "replay_capacity", "rate_window", "log_every"):
+        for name in ("total_steps", "eval_every", "eval_episodes", "rate_window", "log_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"runs.{name}: expected a positive integer, got {getattr(self, name)}")
-        if self.start_training < 0:
-            raise ValueError(f"runs.start_training: expected a non-negative integer, got {self.start_training}")
 
 
 def scalar_diagnostics(info: dict) -> dict[str, float]:
@@ -288,6 +286,9 @@ class InteractiveLoop:
         columns["learner_step"].append(self.step - t)  # the schema's learner step: the episode's first env step
 
     def progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
+        """One ``[train]`` line: the loop's counters, then the learner's buffer sizes (``data_sizes``) and
+        the scalar diagnostics of its last update (``info``), each by the name the learner gave it; those
+        also become a row of ``diagnostics.csv``."""
         seconds = max(time.perf_counter() - window_start, 1e-9)
         success = np.mean(self.recent_success) if self.recent_success else 0.0
         sizes = ", ".join(f"{name} {size}" for name, size in self.algorithm.data_sizes().items())
