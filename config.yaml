@@ -172,7 +172,7 @@ runs:                    # the learning algorithms against simulated humans (rul
   rate_window: 1000      # env steps over which metrics.csv's intervention_rate is measured
   log_every: 1000        # env steps between progress lines
   threads: 1             # cores per run job (pinned); 1 lets `--cores 2` run two side by side
-  sac:                   # the RL core of steer, hil and rlif (RLPD); Table 4
+  sac:                   # the RL core of the SAC-based learners: steer, hil, rlif, pvp (RLPD); Table 4
     hidden_dims: [256, 256, 256]
     actor_lr: 3.0e-4
     critic_lr: 3.0e-4
@@ -190,7 +190,7 @@ runs:                    # the learning algorithms against simulated humans (rul
     target_clip: [0.0, 1.0]  # the task reward's return range; RLIF widens it to its own (algorithms/rlif.py)
     bc_weight: 0.0       # no BC on the demos: what a learner imitates is each algorithm's own business
     bc_decay_steps: 0
-  bc:                    # the behaviour-cloning learner of hg_dagger (same actor network as SAC's)
+  bc:                    # the behaviour-cloning learner of hg_dagger, iwr and sirius (same actor network as SAC's)
     hidden_dims: [256, 256, 256]
     lr: 3.0e-4
     batch_size: 256

@@ -52,7 +52,7 @@ def rows(buffer) -> np.ndarray:
     return buffer.data["observations"][: len(buffer), 0]
 
 
-def test_registry_has_every_algorithm_of_the_issue():
+def test_registry_has_the_papers_algorithms_and_their_variants():
     assert {"steer", "steer_no_decay", "hil", "hg_dagger", "hg_dagger_no_offline", "rlif",
             "rlif_task_reward", "pvp", "iwr", "sirius"} == set(ALGORITHMS)
     assert algorithm_config("steer_no_decay").decay == 0.0

@@ -157,8 +157,8 @@ class RLPDLearner(SACLearner):
     def __init__(self, spec: LearnerSpec, config: ExpertConfig):
         super().__init__(spec, config)
         # One generator for the warm start, the random actions and the minibatches, seeded by the seed
-        # alone and drawn in the same order as before the trainer moved onto the shared loop: an
-        # expert retrains to the same numbers as the shipped ones were trained to.
+        # alone, drawn in a fixed order: an expert retrains to the numbers the shipped experts were
+        # trained to (benchmarks/point_mass_identity.py checks that a restructuring keeps this).
         self.rng = np.random.default_rng(spec.seed)
         self.acted = 0
 
