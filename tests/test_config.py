@@ -159,15 +159,24 @@ def test_the_smoke_grid_runs_every_algorithm_and_every_human_model(config):
     assert len(runs) == len({tuple(r.values()) for r in runs})  # no run twice
 
 
-def test_the_lite_grid_is_figs_5_and_10_on_three_tasks_with_five_seeds_on_lift(config):
+def test_the_lite_grid_is_the_three_task_grid_then_the_human_model_figures_block(config):
     from steerbench.config import run_grid
 
     runs = run_grid(resolve_scale(config, "lite"))
-    assert {r["algorithm"] for r in runs} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif", "pvp", "iwr", "sirius"}
-    assert {r["human"] for r in runs} == {"stagnation"}
-    seeds = {task: sorted({r["seed"] for r in runs if r["task"] == task}) for task in ("lift", "can", "square")}
+    main = [r for r in runs if r["human"] == "stagnation" and r["algorithm"] != "hg_dagger_no_offline"]
+    assert {r["algorithm"] for r in main} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif", "pvp", "iwr", "sirius"}
+    seeds = {task: sorted({r["seed"] for r in main if r["task"] == task}) for task in ("lift", "can", "square")}
     assert seeds == {"lift": [0, 1, 2, 3, 4], "can": [0, 1, 2], "square": [0, 1, 2]}
-    assert len(runs) == 8 * (5 + 3 + 3)
+    assert len(main) == 8 * (5 + 3 + 3)
+    # the human-model figures' block: Lift only, 3 seeds, save Fig. 19's Can runs
+    rest = [r for r in runs if r not in main]
+    assert {r["seed"] for r in rest} == {0, 1, 2}
+    assert {r["task"] for r in rest if r["human"] != "perfect_expert"} == {"lift"}
+    assert {(r["task"], r["algorithm"]) for r in rest if r["task"] == "can"} == {
+        ("can", "steer"), ("can", "rlif"), ("can", "rlif_task_reward")}
+    assert {r["human"] for r in rest} == {"panel", "q_value", "action_diff", "random", "boltzmann", "probit",
+                                          "perfect_expert", "stagnation"}
+    assert len(rest) == 126 and len({tuple(r.values()) for r in runs}) == len(runs)  # no run twice
 
 
 def test_a_grid_task_outside_the_scale_is_refused(config):
