@@ -278,25 +278,26 @@ scales:
     humans:
       panel: {participants: 2, stages: 2, episodes_per_stage: 1, max_steps: 80}
     runs:
-      grid:              # every algorithm against the stagnation human, and STEER against every other model
-        - tasks: [lift]
-          algorithms: [steer, steer_no_decay, hil, hg_dagger, hg_dagger_no_offline, rlif, rlif_task_reward]
+      grid:              # small but complete: every algorithm, every human model, every figure (31 runs)
+        - tasks: [lift]   # every algorithm with the default human (Figs. 3, 5, 7, 10, 14, 15, headline, Table 4)
+          algorithms: [steer, steer_no_decay, hil, hg_dagger, hg_dagger_no_offline, rlif, rlif_task_reward,
+                       pvp, iwr, sirius]
           humans: [stagnation]
           seeds: [0]
-        - tasks: [lift]
+        - tasks: [lift]   # STEER against every other human model (Figs. 11, 13, 16)
           algorithms: [steer]
           humans: [perfect_expert, q_value, action_diff, random, boltzmann, probit, panel,
                    stagnation_long, stagnation_recall, stagnation_table4, stagnation_rates]
           seeds: [0]
-        - tasks: [lift]   # the other baselines against every human model (Fig. 10)
-          algorithms: [pvp, iwr, sirius]
-          humans: [stagnation, perfect_expert, q_value, action_diff, random, boltzmann, probit, panel]
-          seeds: [0]
-        - tasks: [lift]   # the variants of Figs. 18 and 19 with the humans those figures show
-          algorithms: [hg_dagger, hg_dagger_no_offline]
+        - tasks: [lift]   # the panel live with the other learner kinds (Figs. 6, 18; Table 3's reference)
+          algorithms: [pvp, iwr, sirius, hg_dagger, hg_dagger_no_offline]
           humans: [panel]
           seeds: [0]
-        - tasks: [lift]
+        - tasks: [lift]   # a gating model with four algorithms, so Table 3 and Fig. 12 rank them
+          algorithms: [pvp, iwr, sirius]
+          humans: [random]
+          seeds: [0]
+        - tasks: [lift]   # Fig. 19's RLIF variants with the perfect expert
           algorithms: [rlif, rlif_task_reward]
           humans: [perfect_expert]
           seeds: [0]

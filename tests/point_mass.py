@@ -49,8 +49,8 @@ class PointMassEnv(gym.Env):
 
 
 def point_mass_demos(n_episodes: int = 5, seed: int = 0, horizon: int = 30):
-    """Demonstrations of the obvious controller (move toward the goal), as Transitions."""
-    from steerbench.data.demos import Transitions
+    """Demonstrations of the obvious controller (move toward the goal), as TransitionDataset."""
+    from steerbench.data.demos import TransitionDataset
 
     env = PointMassEnv(horizon)
     obs_list, act_list, rew_list, next_list, term_list, starts = [], [], [], [], [], []
@@ -65,7 +65,7 @@ def point_mass_demos(n_episodes: int = 5, seed: int = 0, horizon: int = 30):
             obs = next_obs
             if terminated or truncated:
                 break
-    return Transitions(
+    return TransitionDataset(
         observations=np.stack(obs_list), actions=np.stack(act_list), rewards=np.asarray(rew_list, np.float32),
         next_observations=np.stack(next_list), terminals=np.asarray(term_list, np.float32),
         episode_starts=np.asarray(starts),

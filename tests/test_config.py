@@ -154,9 +154,25 @@ def test_the_smoke_grid_runs_every_algorithm_and_every_human_model(config):
     from steerbench.humans.models import STAGNATION_CANDIDATES
 
     assert {r["human"] for r in runs if r["algorithm"] == "steer"} == set(HUMAN_MODELS)
-    for algorithm in ("pvp", "iwr", "sirius"):  # the other baselines meet every gate (candidates: STEER's)
-        assert {r["human"] for r in runs if r["algorithm"] == algorithm} == set(HUMAN_MODELS) - set(STAGNATION_CANDIDATES)
+    assert set(STAGNATION_CANDIDATES) <= {r["human"] for r in runs}
     assert len(runs) == len({tuple(r.values()) for r in runs})  # no run twice
+
+
+def test_the_smoke_grid_gives_every_runs_figure_runs_to_draw(config):
+    from steerbench.config import run_grid
+    from steerbench.plots.registry import TARGETS
+
+    runs = run_grid(resolve_scale(config, "smoke"))
+    for name, target in TARGETS.items():
+        if target.reads != "signals":
+            shown = [r for r in runs if target.draws_run(r)]
+            assert shown, name
+            if name in ("fig18", "fig19"):  # each compares variants: all of them ran
+                assert {r["algorithm"] for r in shown} == set(target.algorithms), name
+    # Table 3 and Fig. 12 rank the algorithms: some gating model shares at least three with the panel
+    panel = {r["algorithm"] for r in runs if r["human"] == "panel"}
+    shared = {h: len(panel & {r["algorithm"] for r in runs if r["human"] == h}) for h in TARGETS["table3"].humans}
+    assert max(n for h, n in shared.items() if h != "panel") >= 3
 
 
 def test_the_lite_grid_is_the_three_task_grid_then_the_human_model_figures_block(config):

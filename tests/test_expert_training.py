@@ -188,11 +188,11 @@ def test_bundle_serves_pi_star_q_star_v_star_and_pi_h(tmp_path):
     env = ManipulationEnv(EnvConfig(task="lift", horizon=20))
     sac = SACConfig(hidden_dims=(16,), batch_size=8, utd_ratio=1, num_qs=2)
     config = ExpertConfig(total_steps=40, start_training=10, eval_every=20, eval_episodes=1, log_every=40, replay_capacity=100, sac=sac)
-    from steerbench.data.demos import Transitions
+    from steerbench.data.demos import TransitionDataset
 
     obs, _ = env.reset(seed=0)
     step = env.step(np.zeros(7, np.float32))
-    demos = Transitions(obs[None], np.zeros((1, 7), np.float32), np.zeros(1, np.float32), step[0][None],
+    demos = TransitionDataset(obs[None], np.zeros((1, 7), np.float32), np.zeros(1, np.float32), step[0][None],
                         np.zeros(1, np.float32), np.zeros(1, np.int64))
     rows = ExpertTrainer(env, demos, config, tmp_path, log=quiet).run()
     write_selection(tmp_path, {**select_checkpoints(rows),

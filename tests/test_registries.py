@@ -16,7 +16,7 @@ from steerbench.algorithms.hil import HIL
 from steerbench.config import ConfigError, deep_merge, resolve_scale, run_grid
 from steerbench.humans.gates import GATES, FITTED_GATES
 from steerbench.humans.gates.base import register as register_gate
-from steerbench.humans.gates.random_rate import RandomGate
+from steerbench.humans.gates.random import RandomGate
 from steerbench.humans.models import FITTED_AS, human_model_names
 from steerbench.plots.run_curves import ALGORITHM_STYLE, draw_run_curves, read_run_metrics
 from steerbench.settings_check import check_every_job

@@ -39,7 +39,7 @@ from flax import serialization
 from ..agents.bc import BCAgent, BCConfig
 from ..agents.sac import SACAgent, SACConfig
 from ..config import ConfigError, dataclass_from_mapping
-from ..data.demos import Transitions
+from ..data.demos import TransitionDataset
 from ..data.replay import ReplayBuffer, sample_symmetric
 from ..runs.learner import Transition
 
@@ -73,7 +73,7 @@ class LearnerSpec(LearnerSettings):
 
     obs_dim: int
     action_dim: int
-    demos: Transitions
+    demos: TransitionDataset
     seed: int
 
     @classmethod
@@ -174,7 +174,7 @@ def make_algorithm(name: str, spec: LearnerSpec, settings: dict | None = None) -
 # -- RLPD: the SAC family ------------------------------------------------------------------
 
 
-def replay_from(transitions: Transitions, capacity: int, rewards: np.ndarray | None = None) -> ReplayBuffer:
+def replay_from(transitions: TransitionDataset, capacity: int, rewards: np.ndarray | None = None) -> ReplayBuffer:
     """A buffer holding ``transitions`` (with ``rewards`` in place of theirs, if given), room for ``capacity`` more."""
     buffer = ReplayBuffer(transitions.observations.shape[1], transitions.actions.shape[1],
                           max(1, len(transitions) + capacity))
@@ -217,7 +217,7 @@ class SACLearner(Algorithm):
         """Whether this update also steps the actor (the critic's steps always run)."""
         return True
 
-    def demo_rewards(self, demos: Transitions) -> np.ndarray:
+    def demo_rewards(self, demos: TransitionDataset) -> np.ndarray:
         return demos.rewards
 
     def reward(self, transition: Transition) -> float:

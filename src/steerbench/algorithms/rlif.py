@@ -44,7 +44,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..agents.sac import SACConfig
-from ..data.demos import Transitions
+from ..data.demos import TransitionDataset
 from .base import Transition, register
 from .hil import HIL
 
@@ -81,7 +81,7 @@ class RLIF(HIL):
         high = sac.target_clip[1] if self.config.task_reward else 0.0
         return replace(sac, target_clip=(low, high))
 
-    def demo_rewards(self, demos: Transitions) -> np.ndarray:
+    def demo_rewards(self, demos: TransitionDataset) -> np.ndarray:
         return demos.rewards if self.config.task_reward else np.zeros_like(demos.rewards)
 
     def reward(self, transition: Transition, led_to_takeover: bool = False) -> float:

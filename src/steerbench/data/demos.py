@@ -12,7 +12,7 @@ The layout (robomimic's ``low_dim`` datasets)::
         states                  (T, S)  MuJoCo's flattened state before each action
 
 :func:`load_demos` reads a file (ours or a user's own robomimic ``low_dim``
-file) into :class:`Transitions`, the flat arrays the replay buffers take, and
+file) into :class:`TransitionDataset`, the flat arrays the replay buffers take, and
 refuses a file that lacks a key or has wrong shapes with a message naming the
 file, the demo and the key.
 
@@ -45,7 +45,7 @@ class DemoFileError(InputError):
 
 
 @dataclass(frozen=True)
-class Transitions:
+class TransitionDataset:
     """Flat, aligned transition arrays (float32 observations and actions)."""
 
     observations: np.ndarray  # (N, obs_dim)
@@ -115,8 +115,8 @@ def load_demos(
     obs_keys: Iterable[str] = OBS_KEYS,
     obs_dims: dict[str, int] | None = None,
     action_dim: int | None = None,
-) -> Transitions:
-    """Read a robomimic-layout HDF5 file into :class:`Transitions`.
+) -> TransitionDataset:
+    """Read a robomimic-layout HDF5 file into :class:`TransitionDataset`.
 
     ``obs_dims`` and ``action_dim``, when given, are the widths the caller's
     environment expects; a file whose data do not match is refused.
@@ -173,7 +173,7 @@ def load_demos(
                 parts[key].append(values)
             starts.append(offset)
             offset += steps
-    return Transitions(
+    return TransitionDataset(
         observations=np.concatenate(parts["obs"]).astype(np.float32),
         actions=np.concatenate(parts["actions"]).astype(np.float32),
         rewards=np.concatenate(parts["rewards"]).astype(np.float32),
@@ -190,7 +190,7 @@ def read_env_args(path: str | Path) -> dict:
     return json.loads(raw) if raw else {}
 
 
-def import_demos(source: str | Path, out: str | Path, obs_dims: dict[str, int], action_dim: int) -> Transitions:
+def import_demos(source: str | Path, out: str | Path, obs_dims: dict[str, int], action_dim: int) -> TransitionDataset:
     """Check a user's robomimic ``low_dim`` file against the task, then copy it to ``out``."""
     import shutil
 

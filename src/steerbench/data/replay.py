@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .demos import Transitions
+from .demos import TransitionDataset
 
 FIELDS = ("observations", "actions", "rewards", "masks", "next_observations")
 
@@ -43,7 +43,7 @@ class ReplayBuffer:
         self.cursor = (self.cursor + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
-    def insert_transitions(self, transitions: Transitions) -> None:
+    def insert_transitions(self, transitions: TransitionDataset) -> None:
         """Append a whole dataset (demonstrations, intervention segments)."""
         for i in range(len(transitions)):
             self.insert(

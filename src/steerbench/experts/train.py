@@ -48,7 +48,7 @@ import optax
 from ..agents.sac import SACAgent, SACConfig
 from ..algorithms.base import LearnerSpec, SACLearner
 from ..config import job_from_settings
-from ..data.demos import Transitions
+from ..data.demos import TransitionDataset
 from ..data.replay import ReplayBuffer
 from ..envs.tasks import EnvConfig
 from ..errors import InputError
@@ -196,7 +196,7 @@ class ExpertTrainer(InteractiveLoop):
     ends_mid_episode = False
     log_steps = False
 
-    def __init__(self, env, demos: Transitions, config: ExpertConfig, out_dir: str | Path, log: Callable = print):
+    def __init__(self, env, demos: TransitionDataset, config: ExpertConfig, out_dir: str | Path, log: Callable = print):
         obs_dim = env.observation_space.shape[0]
         action_dim = env.action_space.shape[0]
         if demos.observations.shape[1] != obs_dim or demos.actions.shape[1] != action_dim:

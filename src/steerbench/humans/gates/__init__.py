@@ -6,7 +6,7 @@ decorated with ``@register("<name>")``, with ``condition`` and ``probability``
 """
 
 # Registration order is this import order: the paper's Table 1 order, then the variants.
-from . import stagnation, q_value, action_diff, random_rate, boltzmann, probit, perfect_expert  # noqa: F401, I001
+from . import stagnation, q_value, action_diff, random, boltzmann, probit, perfect_expert  # noqa: F401, I001
 from .base import GATES, Gate, register
 
 __all__ = ["GATES", "FITTED_GATES", "Gate", "register", "make_gate"]
