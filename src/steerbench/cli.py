@@ -30,7 +30,7 @@ from .config import (
 )
 from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
 from .errors import SteerbenchError
-from .jobs.common import demo_provenance, load_bundle
+from .jobs.common import load_bundle
 
 
 # The config block each subcommand needs beside ``env``, and how to cut it for one task.
@@ -45,11 +45,6 @@ def _settings(args: argparse.Namespace, block: str) -> dict:
     return {"env": env_block_for_task(resolved, args.task), block: TASK_BLOCKS[block](resolved, args.task)}
 
 
-def _check_task(job, args: argparse.Namespace) -> None:
-    if job.env.task != args.task:
-        raise ConfigError(f"--settings: env.task is {job.env.task!r} but --task is {args.task!r}")
-
-
 def _add_settings_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", required=True, choices=sorted(TASKS))
     parser.add_argument("--settings", help="resolved settings as JSON (what the Snakemake rules pass)")
@@ -58,65 +53,19 @@ def _add_settings_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_demos(args: argparse.Namespace) -> int:
-    from .data.demos import import_demos
-    from .data.scripted_demos import make_demo_file
+    """Scripted demonstrations, or the user's robomimic file (``demos.file``) imported and checked."""
+    from .jobs.demos import make_demos
 
-    from .data.scripted_demos import demo_job_from_settings
-
-    job = demo_job_from_settings(_settings(args, "demos"))
-    _check_task(job, args)
-    if job.demos.source == "file":
-        transitions = import_demos(
-            job.demos.file, args.out, obs_key_dims(args.task), ACTION_DIMS[job.env.action_mode]
-        )
-        print(f"[demos {args.task}] imported {job.demos.file}: {transitions.num_episodes} episodes, "
-              f"{len(transitions)} transitions -> {args.out}")
-        return 0
-    make_demo_file(job, args.out)
+    make_demos(_settings(args, "demos"), args.task, args.out, log=lambda line: print(line, flush=True))
     return 0
 
 
 def cmd_train_expert(args: argparse.Namespace) -> int:
-    """RLPD expert from the task's demos, or the shipped one installed and verified (``--install-from``).
+    """RLPD expert from the task's demos, or the shipped one installed and verified (``--install-from``)."""
+    from .jobs.expert import train_expert
 
-    Training resumes from ``--out-dir``/state.pkl when present.  When it has
-    finished, pi* and pi_h are chosen on the evaluation seeds and measured again
-    on the held-out test seeds; ``selected.json`` has both.
-    """
-    from .config import to_jsonable
-    from .experts.train import expert_job_from_settings
-    from .data.demos import load_demos
-    from .envs.tasks import ManipulationEnv
-    from .experts.bundle import CheckpointLoader
-    from .experts.train import ExpertTrainer, measure_selection, select_checkpoints, write_selection
-    from .provenance import provenance
-
-    settings = _settings(args, "experts")
-    job = expert_job_from_settings(settings)
-    _check_task(job, args)
-    env = ManipulationEnv(job.env)
-    log = lambda line: print(line, flush=True)  # noqa: E731
-    if args.install_from:
-        from .experts.shipped import install_expert
-
-        record = {"env": to_jsonable(job.env), "experts": to_jsonable(job.experts)}
-        loader = CheckpointLoader(args.out_dir, job.env, job.experts)
-        template = loader.template
-        selection = install_expert(args.install_from, args.out_dir, record, env, job.experts, template, log=log)
-        _print_selection(args.task, selection)
-        return 0
-    if not args.demos:
-        raise ConfigError("train-expert: --demos is required unless --install-from names a shipped expert")
-    demos = load_demos(args.demos, obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[job.env.action_mode])
-    log(f"[expert {args.task}] {demos.num_episodes} demos ({len(demos)} transitions) from {args.demos}")
-    trainer = ExpertTrainer(env, demos, job.experts, args.out_dir, log=log)
-    rows = trainer.run()
-    record = {"task": args.task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts),
-              "demos": demo_provenance(args.demos), **provenance()}
-    selection = measure_selection(
-        select_checkpoints(rows), CheckpointLoader(args.out_dir, job.env, job.experts), env, job.experts, log=log
-    )
-    write_selection(args.out_dir, {**selection, "run": record})
+    selection = train_expert(_settings(args, "experts"), args.task, args.out_dir, args.demos, args.install_from,
+                             log=lambda line: print(line, flush=True))
     _print_selection(args.task, selection)
     return 0
 
