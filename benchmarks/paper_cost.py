@@ -31,7 +31,7 @@ import numpy as np
 
 from steerbench.algorithms import LearnerSpec, Transition, make_algorithm
 from steerbench.config import load_config_file, resolve_scale, run_settings_for
-from steerbench.data.demos import Transitions
+from steerbench.data.demos import TransitionDataset
 from steerbench.provenance import provenance
 from steerbench.settings_check import runs_block
 
@@ -41,12 +41,12 @@ TASKS = ("lift", "can", "square")
 OBS_DIM, ACTION_DIM = 19, 7  # Lift's proprio + object observation, osc_pose
 
 
-def fake_demos(rng: np.random.Generator, episodes: int = 25, length: int = 60) -> Transitions:
+def fake_demos(rng: np.random.Generator, episodes: int = 25, length: int = 60) -> TransitionDataset:
     n = episodes * length
     observations = rng.normal(size=(n, OBS_DIM)).astype(np.float32)
     rewards = np.zeros(n, np.float32)
     rewards[length - 1::length] = 1.0
-    return Transitions(observations=observations, actions=rng.uniform(-1, 1, (n, ACTION_DIM)).astype(np.float32),
+    return TransitionDataset(observations=observations, actions=rng.uniform(-1, 1, (n, ACTION_DIM)).astype(np.float32),
                        rewards=rewards, next_observations=np.roll(observations, -1, axis=0), terminals=rewards.copy(),
                        episode_starts=np.arange(0, n, length))
 

@@ -126,10 +126,10 @@ def ensure_demos(args, env, log):
 
 
 def first_episodes(demos, n: int):
-    from steerbench.data.demos import Transitions
+    from steerbench.data.demos import TransitionDataset
 
     end = int(demos.episode_starts[n])
-    return Transitions(observations=demos.observations[:end], actions=demos.actions[:end],
+    return TransitionDataset(observations=demos.observations[:end], actions=demos.actions[:end],
                        rewards=demos.rewards[:end], next_observations=demos.next_observations[:end],
                        terminals=demos.terminals[:end], episode_starts=demos.episode_starts[:n])
 

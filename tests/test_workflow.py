@@ -262,6 +262,10 @@ def test_smoke_runs_every_fig5_algorithm_and_draws_fig5(workdir):
     assert "[train] step 60/120" in log and "env steps/s" in log and "takeovers" in log
     assert (workdir / "results/smoke/figures/fig5.png").is_file()
     assert not (workdir / "figures").exists()
+    import pandas as pd
+
+    log = pd.read_parquet(run / "takeovers.parquet", columns=["participant", "source"])
+    assert set(log["participant"]) == {"stagnation"} and set(log["source"]) == {"simulated human: stagnation"}
 
 
 def test_a_bad_setting_stops_the_dag_before_any_job_touches_its_outputs(workdir):

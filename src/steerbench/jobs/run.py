@@ -63,8 +63,9 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
     def end_tables(takeover_log, policy):
         return {"takeover_points.csv": takeover_points(takeover_log, bundle, policy)}
 
-    loop = InteractiveLoop(env, eval_env, learner, supervisor, run_config, out_dir, seed=seed,
-                           record=record, source=source, log=log, end_tables=end_tables)
+    participant = supervisor.p.name if human == "panel" else human  # the takeover log's participant column
+    loop = InteractiveLoop(env, eval_env, learner, supervisor, run_config, out_dir, seed=seed, record=record,
+                           source=source, participant=participant, log=log, end_tables=end_tables)
     rows = loop.run()
     last = rows[-1]
     log(f"[run] done: success {last['success_rate']:.0%} at step {last['env_step']}, {last['interventions']} "

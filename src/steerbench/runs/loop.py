@@ -136,6 +136,7 @@ class InteractiveLoop:
 
     def __init__(self, env, eval_env, algorithm: Learner, supervisor: Supervisor | None, config,
                  out_dir: str | Path, seed: int = 0, record: dict | None = None, source: str = "simulated human: unnamed",
+                 participant: str = "simulated",
                  log: Callable = print, end_tables: Callable | None = None):
         self.env, self.eval_env = env, eval_env
         self.algorithm = algorithm
@@ -145,6 +146,7 @@ class InteractiveLoop:
         self.seed = seed
         self.record = dict(record or {})  # what run.json says about this run besides the results
         self.source = source  # the takeover log's provenance ("simulated human: stagnation", ...)
+        self.participant = participant  # who intervened: the human model's name, or the panel participant's
         self.log = log
         # end_tables(takeover_log, final_policy) -> {file name: DataFrame}: small tables made from the
         # complete run (the takeover points of analysis/takeover_points.py), written before metrics.csv
@@ -406,7 +408,7 @@ class InteractiveLoop:
         n = len(columns["episode_success"])
         table = pd.DataFrame({name: values[:n] for name, values in columns.items()})
         table.insert(0, "task", getattr(self.env, "task", "unknown"))
-        table.insert(1, "participant", f"seed{self.seed}")
+        table.insert(1, "participant", self.participant)
         table["source"] = self.source
         for name in ("observation", "policy_action", "executed_action"):
             table[name] = table[name].map(lambda v: np.asarray(v, np.float32))
