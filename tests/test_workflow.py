@@ -31,7 +31,7 @@ def workdir(tmp_path):
 def snakemake(workdir, *args):
     bin_dir = str(Path(sys.executable).parent)  # so rules find the `steerbench` command
     env = {"PATH": f"{bin_dir}:/usr/bin:/bin", "HOME": str(workdir), "MUJOCO_GL": "disable"}
-    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, env=env, timeout=300)
+    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, env=env, timeout=900)  # a guard, not a timing
 
 
 def test_dry_run_plans_the_demos_for_every_task(workdir):

@@ -181,15 +181,20 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     ax.legend(fontsize=8, frameon=False)
     ax.grid(alpha=0.3, axis="y")
     caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
-                       "reference humans' ranking (Table 3); an undefined correlation (all tied) is drawn at 0.")
+                       "reference humans' ranking (Table 3); an undefined correlation (all tied, or fewer than two algorithms "
+                       "in common) is drawn at 0.")
     fig.suptitle(target.title, fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     footnote(fig, caption)
     written = save_figure(fig, out_stem)
     lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) |", "|---|---|---|---|"]
-    shown = lambda v: "undefined (ties)" if np.isnan(v) else f"{v:+.2f}"  # noqa: E731
-    lines += [f"| {HUMAN_LABELS.get(r.human, r.human)} | {r.algorithms} | {shown(r.spearman_final)} | "
-              f"{shown(r.spearman_auc)} |" for r in correlations.itertuples()]
+    def shown(value, algorithms):
+        if not np.isnan(value):
+            return f"{value:+.2f}"
+        return "undefined (fewer than 2 algorithms in common)" if algorithms < 2 else "undefined (ties)"
+
+    lines += [f"| {HUMAN_LABELS.get(r.human, r.human)} | {r.algorithms} | {shown(r.spearman_final, r.algorithms)} | "
+              f"{shown(r.spearman_auc, r.algorithms)} |" for r in correlations.itertuples()]
     markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
 
