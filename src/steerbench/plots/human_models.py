@@ -29,8 +29,8 @@ import pandas as pd
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
 from .common import footnote, markdown_page, save_figure, shared_legend
-from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, missing_runs_text, parse_run_name,
-                         read_run_metrics, runs_caption)
+from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
+                         missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
 
 REFERENCE = "panel"
 REFERENCE_TEXT = ("reference humans: the synthetic panel intervening live in the loop (not people; real "
@@ -68,15 +68,9 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
         summary = curve_summary(metrics[metrics["human"] == human])
         for j, task in enumerate(tasks):
             ax = axes[i][j]
-            for algorithm in target.algorithms:
-                curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
-                if curve.empty:
-                    continue
-                label, colour = styles[algorithm]
-                ax.plot(curve["x"], curve["mean"], color=colour, label=label, lw=1.4)
-                ax.fill_between(curve["x"], curve["low"], curve["high"], color=colour, alpha=0.15, lw=0)
-                rows.append({"human": human, "task": task, "algorithm": algorithm,
-                             "final": float(curve["mean"].iloc[-1]), "seeds": int(curve["seeds"].iloc[-1])})
+            drawn = draw_mean_curves(ax, summary, task, target.algorithms, styles, linewidth=1.4, alpha=0.15)
+            rows += [{"human": human, "task": task, "algorithm": algorithm, "final": float(curve["mean"].iloc[-1]),
+                      "seeds": int(curve["seeds"].iloc[-1])} for algorithm, curve in drawn.items()]
             ax.set_ylim(-0.03, 1.03)
             ax.grid(alpha=0.3)
             if i == 0:

@@ -139,6 +139,21 @@ def plot_run_curves(metrics: pd.DataFrame, out_stem, algorithms, title: str, cap
                                        no_expert), out_stem)
 
 
+def draw_mean_curves(ax, summary: pd.DataFrame, task: str, algorithms, styles: dict, linewidth: float = 1.6,
+                     alpha: float = 0.18) -> dict[str, pd.DataFrame]:
+    """Each algorithm's mean curve on ``task`` (a ``curve_summary``) with its band, in its colour; the curves drawn."""
+    drawn = {}
+    for algorithm in algorithms:
+        curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
+        if curve.empty:
+            continue
+        label, colour = styles[algorithm]
+        ax.plot(curve["x"], curve["mean"], color=colour, label=label, linewidth=linewidth)
+        ax.fill_between(curve["x"], curve["low"], curve["high"], color=colour, alpha=alpha, linewidth=0)
+        drawn[algorithm] = curve
+    return drawn
+
+
 def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
                     value: str = "success_rate", ylabel: str = "success rate", tasks=(), missing=(),
                     x: str = "env_step", xlabel: str = "environment steps", no_expert=()):
@@ -160,13 +175,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
     for ax, task in zip(axes[0], tasks):
         if task not in set(metrics["task"]):
             empty_panel(ax, task, missing, no_expert)
-        for algorithm in algorithms:
-            curve = summary[(summary["task"] == task) & (summary["algorithm"] == algorithm)]
-            if curve.empty:
-                continue
-            label, colour = styles[algorithm]
-            ax.plot(curve["x"], curve["mean"], color=colour, label=label, linewidth=1.6)
-            ax.fill_between(curve["x"], curve["low"], curve["high"], color=colour, alpha=0.18, linewidth=0)
+        draw_mean_curves(ax, summary, task, algorithms, styles)
         ax.set_title(task.capitalize())
         ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
