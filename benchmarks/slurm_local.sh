@@ -5,7 +5,9 @@
 #
 #   benchmarks/slurm_local.sh            everything: install if missing, start the daemons, run the smoke
 #                                        targets through Slurm (slurm profile) and locally (--cores 1), the
-#                                        Lift expert through the gpu profile, compare, stop (also on failure)
+#                                        Lift expert through the gpu profile, a longer run cancelled with
+#                                        scancel mid-way (Snakemake resubmits it, it resumes from state.pkl)
+#                                        and the same run uninterrupted, compare, stop (also on failure)
 #   benchmarks/slurm_local.sh start      install if missing, write slurm.conf, start munged/slurmctld/slurmd
 #   benchmarks/slurm_local.sh stop       stop the daemons this script started
 #   benchmarks/slurm_local.sh smoke      the three runs and the comparison (benchmarks/slurm_local_check.py),
@@ -32,6 +34,11 @@ TARGETS=(
 )
 # Lift only, so fit_humans waits for one task's panel, not three: 6 jobs.
 CONFIG=(scale="$SCALE" "tasks=[lift]")
+# The run cancelled mid-way: the smoke run made long enough (3000 env steps, a checkpoint after each
+# evaluation, every 500) that scancel catches it between its first checkpoint and its end.
+CANCEL_RUN="results/$SCALE/runs/lift/steer/stagnation/seed0"
+CANCEL_STEPS=3000
+CANCEL_EVAL_EVERY=500
 
 log() { printf '[slurm_local %(%H:%M:%S)T] %s\n' -1 "$*" >&2; }
 cannot() { log "cannot set up Slurm here: $*"; exit 3; }
@@ -242,7 +249,63 @@ smoke() {
     elapsed_since "$t0" >"$work/local.seconds"
     log "local run: $(cat "$work/local.seconds") s"
 
+    cancel_and_resume
+
     python3 "$ROOT/benchmarks/slurm_local_check.py" "$work" "$DIR/log/jobcomp.txt" "$SCALE"
+}
+
+# A run cancelled with scancel (as a preemption or a timeout would end it) must be resubmitted by Snakemake
+# (the profile's retries) and resume from its last checkpoint to the numbers of an uninterrupted run.
+# cancel/ and cancel-local/ start as copies of slurm/ and local/ (their demos, expert and fitted humans,
+# with Snakemake's records), without the run, which both make again at CANCEL_STEPS.
+cancel_and_resume() {
+    local pid jobid t0
+    printf 'scales:\n  %s:\n    runs:\n      total_steps: {lift: %s}\n      eval_every: %s\n' \
+        "$SCALE" "$CANCEL_STEPS" "$CANCEL_EVAL_EVERY" >"$work/cancel.yaml"
+    cp -a "$work/slurm" "$work/cancel"
+    cp -a "$work/local" "$work/cancel-local"
+    rm -rf "$work/cancel/$CANCEL_RUN" "$work/cancel-local/$CANCEL_RUN" "$work/cancel/.snakemake/slurm_logs"
+
+    log "cancel: snakemake --profile workflow/profiles/slurm --profile workflow/profiles/slurm-test" \
+        "--configfile cancel.yaml -- $CANCEL_RUN/metrics.csv, scancel after its second checkpoint"
+    t0=$(date +%s.%N)
+    (cd "$work/cancel" && snakemake --profile workflow/profiles/slurm --profile workflow/profiles/slurm-test \
+        --configfile "$work/cancel.yaml" --config "${CONFIG[@]}" -- "$CANCEL_RUN/metrics.csv") \
+        >"$work/cancel.log" 2>&1 &
+    pid=$!
+    # The first state.pkl is the checkpoint after the evaluation at step 0; cancel after the next one (the
+    # first episode boundary past step CANCEL_EVAL_EVERY), so that the resubmitted job has steps to skip.
+    local state="$work/cancel/$CANCEL_RUN/state.pkl" marker="$work/cancel.first-checkpoint"
+    for _ in $(seq 1800); do
+        if [ -f "$state" ]; then
+            [ -f "$marker" ] || touch "$marker"
+            [ "$state" -nt "$marker" ] && break
+        fi
+        kill -0 "$pid" 2>/dev/null || break
+        sleep 0.5
+    done
+    if ! [ "$state" -nt "$marker" ]; then
+        kill "$pid" 2>/dev/null || true
+        tail -40 "$work/cancel.log" >&2
+        log "the cancel run wrote no checkpoint past step 0 (log: $work/cancel.log)"
+        exit 1
+    fi
+    jobid=$(grep -oE 'submitted with SLURM jobid [0-9]+' "$work/cancel.log" | tail -1 | awk '{print $NF}')
+    [ -n "$jobid" ] || { kill "$pid" 2>/dev/null || true; log "no Slurm job id in $work/cancel.log"; exit 1; }
+    scancel "$jobid"
+    echo "$jobid" >"$work/cancel.cancelled"
+    log "cancel: scancel $jobid after its checkpoint past step 0; Snakemake should resubmit it"
+    wait "$pid" || { tail -40 "$work/cancel.log" >&2; log "the cancel run failed (log: $work/cancel.log)"; exit 1; }
+    elapsed_since "$t0" >"$work/cancel.seconds"
+    log "cancel run: $(cat "$work/cancel.seconds") s"
+
+    log "cancel-local: the same run uninterrupted, snakemake --cores 1"
+    t0=$(date +%s.%N)
+    (cd "$work/cancel-local" && nice -n "$NICE" snakemake --cores 1 --configfile "$work/cancel.yaml" \
+        --config "${CONFIG[@]}" -- "$CANCEL_RUN/metrics.csv") >"$work/cancel-local.log" 2>&1 \
+        || { tail -40 "$work/cancel-local.log" >&2; log "the uninterrupted run failed"; exit 1; }
+    elapsed_since "$t0" >"$work/cancel-local.seconds"
+    log "cancel-local run: $(cat "$work/cancel-local.seconds") s"
 }
 
 case "${1:-all}" in

@@ -2,9 +2,11 @@
 
     python benchmarks/slurm_local_check.py WORK JOBCOMP SCALE
 
-WORK holds the runs slurm/ (slurm profile, the smoke targets), gpu/ (gpu profile, the Lift expert) and
-local/ (--cores 1, the smoke targets), each with NAME.log and NAME.seconds beside it, and squeue.txt
-(`squeue --states=all -o '%i|%b'`: each Slurm job's GRES).  JOBCOMP is Slurm's jobcomp/filetxt record.
+WORK holds the runs slurm/ (slurm profile, the smoke targets), gpu/ (gpu profile, the Lift expert),
+local/ (--cores 1, the smoke targets), cancel/ (slurm profile, one longer run cancelled with scancel after
+its first checkpoint, the Slurm job id in cancel.cancelled) and cancel-local/ (the same run uninterrupted,
+--cores 1), each with NAME.log and NAME.seconds beside it, and squeue.txt (`squeue --states=all -o
+'%i|%b'`: each Slurm job's GRES).  JOBCOMP is Slurm's jobcomp/filetxt record.
 Prints one line per Slurm job and per compared file; exits 1 on any failure.
 """
 
@@ -42,6 +44,37 @@ def jobcomp_records(path):
             fields = dict(kv.split("=", 1) for kv in line.split() if "=" in kv)
             records[fields.get("JobId")] = fields
     return records
+
+
+def check_cancelled_run(work, records, scale, failures):
+    """The cancelled run: resubmitted by Snakemake (a second Slurm job), resumed from its checkpoint, and
+    ending with the uninterrupted run's numbers."""
+    log_text = (work / "cancel.log").read_text()
+    cancelled = (work / "cancel.cancelled").read_text().strip()
+    submissions = re.findall(r"Job \d+ has been submitted with SLURM jobid (\d+)", log_text)
+    states = [records.get(s, {}).get("JobState", "not in jobcomp") for s in submissions]
+    print(f"cancel: Slurm jobs {', '.join(f'{s} {state}' for s, state in zip(submissions, states))}, "
+          f"{float((work / 'cancel.seconds').read_text()):.0f} s wall; uninterrupted (--cores 1) "
+          f"{float((work / 'cancel-local.seconds').read_text()):.0f} s")
+    if len(submissions) < 2 or submissions[0] != cancelled:
+        failures.append(f"cancel: expected Slurm job {cancelled} cancelled and then a resubmission, "
+                        f"found submissions {submissions}")
+    elif states[0] != "CANCELLED" or states[-1] != "COMPLETED":
+        failures.append(f"cancel: the Slurm jobs ended {states}, expected CANCELLED first and COMPLETED last")
+    run_log = work / "cancel" / f"results/{scale}/logs/runs/lift/steer/stagnation/seed0.log"
+    resumed = re.search(r"\[resume\] from .*?: step (\d+)", run_log.read_text()) if run_log.exists() else None
+    if resumed is None or int(resumed.group(1)) == 0:
+        failures.append(f"cancel: {run_log} does not show a resume from a checkpoint past step 0")
+    else:
+        print(f"  the resubmitted job resumed from its state.pkl at env step {resumed.group(1)}")
+    rel = Path(f"results/{scale}/runs/lift/steer/stagnation/seed0")
+    for name in ("metrics.csv", "takeover_points.csv"):
+        a, b = (table(work / side / rel / name, {"wall_s"}) for side in ("cancel", "cancel-local"))
+        same = list(a.columns) == list(b.columns) and a.equals(b)
+        print(f"  cancelled and resumed vs uninterrupted, {rel / name}: {len(a)} rows x {a.shape[1]} columns "
+              f"(without wall_s): {'identical' if same else 'DIFFERENT'}")
+        if not same:
+            failures.append(f"cancel: {rel / name} of the resumed run differs from the uninterrupted run's")
 
 
 def table(path, drop):
@@ -99,10 +132,13 @@ def main(work, jobcomp, scale):
         if not same:
             failures.append(f"{rel} differs between the {name} and the local run")
 
+    check_cancelled_run(work, records, scale, failures)
+
     if failures:
         print("FAILED:\n  " + "\n  ".join(failures))
         return 1
-    print("OK: every job ran through Slurm (GPU jobs with gres:gpu:1) and the results equal the local run's")
+    print("OK: every job ran through Slurm (GPU jobs with gres:gpu:1), the results equal the local run's, "
+          "and the cancelled run was resubmitted and resumed to the uninterrupted run's numbers")
     return 0
 
 

@@ -85,3 +85,15 @@ def test_smoke_targets_through_a_real_slurm_equal_a_local_run(tmp_path):
     assert "OK: every job ran through Slurm" in result.stdout, out[-5000:]
     for side in ("slurm", "gpu", "local"):
         assert (tmp_path / side / "results/smoke/experts/lift/eval.csv").exists()
+    assert "the resubmitted job resumed from its state.pkl" in result.stdout, out[-5000:]
+    for side in ("cancel", "cancel-local"):
+        assert (tmp_path / side / "results/smoke/runs/lift/steer/stagnation/seed0/metrics.csv").exists()
+
+
+def test_the_cluster_profiles_resubmit_a_cancelled_job():
+    """A preempted, cancelled or timed-out job is failed for Snakemake: only retries resubmit it (and the run
+    resumes from its state.pkl because keep-incomplete leaves the run folder alone)."""
+    for name in ("slurm", "gpu"):
+        settings = profile(name)
+        assert settings["retries"] >= 1 and settings["keep-incomplete"] and settings["rerun-incomplete"], name
+    assert "retries" not in profile("slurm-test")  # the test layer keeps the profiles' own

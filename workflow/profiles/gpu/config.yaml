@@ -9,6 +9,8 @@ jobs: 100
 latency-wait: 60
 rerun-incomplete: true
 keep-incomplete: true   # a killed expert keeps its partial eval.csv; the rerun resumes from state.pkl
+retries: 2              # a job cancelled or timed out (scancel, preemption, its runtime) is resubmitted
+                        # at once and resumes from its state.pkl (benchmarks/slurm_local.sh tests it)
 keep-going: true
 printshellcmds: true
 # The GPU is the plugin's `gres` resource (sbatch --gres=gpu:1): the plugin refuses --gres in slurm_extra

@@ -6,5 +6,7 @@ jobs: 200
 latency-wait: 60
 rerun-incomplete: true
 keep-incomplete: true   # a killed expert keeps its partial eval.csv; the rerun resumes from state.pkl
+retries: 2              # a job cancelled or timed out (scancel, preemption, its runtime) is resubmitted
+                        # at once and resumes from its state.pkl (benchmarks/slurm_local.sh tests it)
 keep-going: true
 printshellcmds: true
