@@ -316,7 +316,8 @@ scales:
       panel: {runtime: 60, mem_mb: 8000}
       human_signals: {runtime: 30, mem_mb: 8000}
       fit_humans: {runtime: 10, mem_mb: 4000}   # under a minute
-      run: {runtime: {lift: 30, can: 60, square: 75}, mem_mb: 8000}   # at most 14 / 27 / 33 min (docs/grid_plan.md)
+      run: {runtime: {lift: 75, can: 150, square: 180}, mem_mb: 8000}  # about twice the longest in the lite grid:
+                         # PVP 37 min on Lift, 61 min on Can, one core beside another job (docs/grid_plan.md)
       figures: {runtime: 10, mem_mb: 4000}
     env:
       action_mode: {lift: position, can: position, square: osc_pose}  # Square must turn the nut: 7-D (osc_yaw, 5-D,

@@ -63,7 +63,7 @@ def test_every_job_asks_a_cluster_for_the_scales_resources(workdir):
     assert result.returncode == 0, result.stderr
     out = result.stdout + result.stderr
     jobs = dict(re.findall(r"^(?:local)?rule (\w+):.*?resources: ([^\n]*)", out, re.M | re.S))
-    assert "runtime=30" in jobs["run"] and "mem_mb=8000" in jobs["run"] and "cpus_per_task=1" in jobs["run"]
+    assert "runtime=75" in jobs["run"] and "mem_mb=8000" in jobs["run"] and "cpus_per_task=1" in jobs["run"]
     assert "runtime=30" in jobs["expert"]  # lite Lift: twice the measured 12 min, rounded up
     assert "runtime=10" in jobs["figure"] and "gres" not in jobs["figure"]
     assert set(jobs) <= set(rules)
