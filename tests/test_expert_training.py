@@ -57,6 +57,20 @@ def test_eval_csv_and_checkpoints_are_written(trained_point_mass):
     assert not list(out.glob("**/*.tmp"))
 
 
+def test_a_rerun_over_a_complete_state_writes_eval_csv_again(tmp_path):
+    """Snakemake's --forcerun deletes the outputs (eval.csv), not state.pkl: the rerun resumes a finished run,
+    trains nothing, and must still leave eval.csv with the same rows."""
+    config = tiny_config(total_steps=120, eval_every=60)
+    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(2), config, tmp_path, log=quiet).run()
+    written = (tmp_path / "eval.csv").read_text()
+    (tmp_path / "eval.csv").unlink()
+    lines = []
+    again = ExpertTrainer(PointMassEnv(), point_mass_demos(2), config, tmp_path, log=lines.append).run()
+    assert any(line.startswith("[resume]") for line in lines)
+    assert [r["step"] for r in again] == [r["step"] for r in rows]
+    assert (tmp_path / "eval.csv").read_text() == written
+
+
 @pytest.mark.slow
 def test_killed_run_resumes_to_the_same_result(tmp_path):
     config = tiny_config(total_steps=1000, eval_every=500)

@@ -348,6 +348,9 @@ class ExpertTrainer(InteractiveLoop):
 
     def finish(self) -> list[dict]:
         self.save_state()
+        # Written again even when nothing was trained: a job rerun over a complete state.pkl (Snakemake's
+        # --forcerun deletes eval.csv, not state.pkl) must still leave its outputs.
+        self.write_eval_csv()
         jax.block_until_ready(self.agent.actor.params)
         return self.rows
 
