@@ -83,6 +83,17 @@ def test_fig5_has_a_panel_per_task_a_legend_entry_per_algorithm_and_a_footnote(t
     assert list(steer.get_ydata()) == pytest.approx([0.0, 0.4, 0.85])  # the mean over the two seeds
 
 
+def test_the_footnote_states_the_band_coverage_at_every_seed_count_and_that_one_seed_has_no_band():
+    from steerbench.analysis.statistics import band_coverage
+    from steerbench.plots.run_curves import band_coverage_text
+
+    text = band_coverage_text([1, 3], 20)
+    assert text == band_coverage(3, 20).text() + "; a curve of 1 seed has no band"
+    assert "3 seeds x 20 episodes" in text and "unknown" not in text
+    assert band_coverage_text([2, 3], 20).count("simulated coverage at") == 2
+    assert band_coverage_text([3], None) == "coverage not simulated (evaluation episodes unknown)"
+
+
 def test_a_task_without_runs_gets_a_panel_that_says_so_and_the_footnote_names_what_is_missing(tmp_path):
     from steerbench.plots.run_curves import draw_run_curves, missing_runs_text, parse_run_name, read_run_metrics
 

@@ -228,6 +228,16 @@ def missing_runs_text(missing, no_expert=()) -> str:
     return f"Runs not yet shipped ({len(table)}): " + " | ".join(parts) + "."
 
 
+def band_coverage_text(seed_counts: list[int], episodes: int | None) -> str:
+    """The bands' simulated coverage at each seed count the curves have; a one-seed curve has no band."""
+    if not episodes:
+        return "coverage not simulated (evaluation episodes unknown)"
+    parts = [band_coverage(n, episodes).text() for n in seed_counts if n > 1]
+    if 1 in seed_counts:
+        parts.append("a curve of 1 seed has no band")
+    return "; ".join(parts)
+
+
 def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
     """Scale, seeds per curve and the human model(s), for the footnote."""
     seeds = metrics.groupby(["task", "algorithm"])["seed"].nunique()
@@ -240,8 +250,7 @@ def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
         source = "human models: " + ", ".join("synthetic panel (live)" if h == "panel" else h for h in names)
     seed_text = f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}"
     episodes = episodes_per_point(metrics)
-    coverage = band_coverage(int(seeds.min()), episodes).text() if episodes and seeds.min() > 1 else (
-        "coverage not simulated (evaluation episodes unknown)")
+    coverage = band_coverage_text(sorted({int(n) for n in seeds}), episodes)
     band = "95 % Student-t band of the mean (SE floored at the pooled episodes' binomial SE)"
     caption = (f"scale: {scale}; {seed_text} seed(s) per curve, mean with a {band}, {coverage}; "
                f"{source}; success of the policy alone on {episodes or 'seeded'} seeded evaluation episodes per point.")
