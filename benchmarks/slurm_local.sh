@@ -224,13 +224,24 @@ run_slurm() {   # NAME PROFILE TARGET...: one Slurm run in $work/NAME, its wall 
     log "$name run: $(cat "$work/$name.seconds") s"
 }
 
+run_local() {   # NAME SNAKEMAKE_ARGS...: one local run (--cores 1, niced) in $work/NAME, its wall time in NAME.seconds
+    local name=$1 t0
+    shift
+    log "$name: nice -n $NICE snakemake --cores 1 $*"
+    t0=$(date +%s.%N)
+    (cd "$work/$name" && nice -n "$NICE" snakemake --cores 1 "$@") >"$work/$name.log" 2>&1 \
+        || { tail -40 "$work/$name.log" >&2; log "the $name run failed (log: $work/$name.log)"; exit 1; }
+    elapsed_since "$t0" >"$work/$name.seconds"
+    log "$name run: $(cat "$work/$name.seconds") s"
+}
+
 smoke() {
     command -v snakemake >/dev/null || { log "no snakemake on PATH"; exit 1; }
     python3 -c "import snakemake_executor_plugin_slurm" 2>/dev/null \
         || { log "the executor plugin is missing: pip install -e \".[slurm]\""; exit 1; }
     sinfo -h >/dev/null 2>&1 || { log "no Slurm answers at $SLURM_CONF (benchmarks/slurm_local.sh start)"; exit 1; }
     work="${SLURM_LOCAL_WORK:-$(mktemp -d "$DIR/work.XXXX")}"
-    local name t0
+    local name
     for name in slurm gpu local; do copy_workflow "$work/$name"; done
     log "work folders: $work/{slurm,gpu,local}"
     export MUJOCO_GL="${MUJOCO_GL:-disable}"
@@ -241,13 +252,7 @@ smoke() {
     run_slurm gpu gpu "results/$SCALE/experts/lift/selected.json"
     squeue --states=all -h -o '%i|%b' >"$work/squeue.txt"   # GRES per job (finished ones kept MinJobAge)
 
-    log "local: nice -n $NICE snakemake --cores 1 -- ${TARGETS[*]}"
-    t0=$(date +%s.%N)
-    (cd "$work/local" && nice -n "$NICE" snakemake --cores 1 --config "${CONFIG[@]}" -- "${TARGETS[@]}") \
-        >"$work/local.log" 2>&1 \
-        || { tail -40 "$work/local.log" >&2; log "the local run failed (log: $work/local.log)"; exit 1; }
-    elapsed_since "$t0" >"$work/local.seconds"
-    log "local run: $(cat "$work/local.seconds") s"
+    run_local local --config "${CONFIG[@]}" -- "${TARGETS[@]}"
 
     cancel_and_resume
 
@@ -299,13 +304,7 @@ cancel_and_resume() {
     elapsed_since "$t0" >"$work/cancel.seconds"
     log "cancel run: $(cat "$work/cancel.seconds") s"
 
-    log "cancel-local: the same run uninterrupted, snakemake --cores 1"
-    t0=$(date +%s.%N)
-    (cd "$work/cancel-local" && nice -n "$NICE" snakemake --cores 1 --configfile "$work/cancel.yaml" \
-        --config "${CONFIG[@]}" -- "$CANCEL_RUN/metrics.csv") >"$work/cancel-local.log" 2>&1 \
-        || { tail -40 "$work/cancel-local.log" >&2; log "the uninterrupted run failed"; exit 1; }
-    elapsed_since "$t0" >"$work/cancel-local.seconds"
-    log "cancel-local run: $(cat "$work/cancel-local.seconds") s"
+    run_local cancel-local --configfile "$work/cancel.yaml" --config "${CONFIG[@]}" -- "$CANCEL_RUN/metrics.csv"
 }
 
 case "${1:-all}" in

@@ -46,6 +46,20 @@ def jobcomp_records(path):
     return records
 
 
+def table(path, drop):
+    frame = pd.read_csv(path)
+    return frame.drop(columns=[c for c in frame.columns if c in drop])
+
+
+WALL = {"wall_s"}  # the only wall-time column of the compared tables
+
+
+def compare_tables(a_path, b_path):
+    """(rows, columns, identical) of two CSV tables, wall times left out."""
+    a, b = table(a_path, WALL), table(b_path, WALL)
+    return len(a), a.shape[1], list(a.columns) == list(b.columns) and a.equals(b)
+
+
 def check_cancelled_run(work, records, scale, failures):
     """The cancelled run: resubmitted by Snakemake (a second Slurm job), resumed from its checkpoint, and
     ending with the uninterrupted run's numbers."""
@@ -69,17 +83,11 @@ def check_cancelled_run(work, records, scale, failures):
         print(f"  the resubmitted job resumed from its state.pkl at env step {resumed.group(1)}")
     rel = Path(f"results/{scale}/runs/lift/steer/stagnation/seed0")
     for name in ("metrics.csv", "takeover_points.csv"):
-        a, b = (table(work / side / rel / name, {"wall_s"}) for side in ("cancel", "cancel-local"))
-        same = list(a.columns) == list(b.columns) and a.equals(b)
-        print(f"  cancelled and resumed vs uninterrupted, {rel / name}: {len(a)} rows x {a.shape[1]} columns "
+        rows, columns, same = compare_tables(work / "cancel" / rel / name, work / "cancel-local" / rel / name)
+        print(f"  cancelled and resumed vs uninterrupted, {rel / name}: {rows} rows x {columns} columns "
               f"(without wall_s): {'identical' if same else 'DIFFERENT'}")
         if not same:
             failures.append(f"cancel: {rel / name} of the resumed run differs from the uninterrupted run's")
-
-
-def table(path, drop):
-    frame = pd.read_csv(path)
-    return frame.drop(columns=[c for c in frame.columns if c in drop])
 
 
 def main(work, jobcomp, scale):
@@ -115,11 +123,9 @@ def main(work, jobcomp, scale):
         ("slurm", f"results/{scale}/experts/lift/eval.csv"),
         ("gpu", f"results/{scale}/experts/lift/eval.csv"),
     ]
-    drop = {"wall_s"}  # the only wall-time column of either table
     for name, rel in compared:
-        a, b = table(work / name / rel, drop), table(work / "local" / rel, drop)
-        same = list(a.columns) == list(b.columns) and a.equals(b)
-        print(f"  {name} vs local, {rel}: {len(a)} rows x {a.shape[1]} columns (without wall_s): "
+        rows, columns, same = compare_tables(work / name / rel, work / "local" / rel)
+        print(f"  {name} vs local, {rel}: {rows} rows x {columns} columns (without wall_s): "
               f"{'identical' if same else 'DIFFERENT'}")
         if not same:
             failures.append(f"{rel} differs between the {name} and the local run")
