@@ -75,3 +75,31 @@ def test_the_page_says_not_reached_with_the_lower_bound_and_no_ratio_for_a_zero_
     assert "| lift | RLIF | 0.40 | not reached (> 200) | > 2.00 |" in page
     assert "| RLIF | 0.70 | 0.00 | +0.70 | no ratio (baseline at 0) |" in page
     assert page.rstrip().endswith("scale: test")
+
+
+NOISY = table(*[curve("lift", "steer", s, [0.0, v / 2, v]) for s, v in enumerate([0.2, 0.6, 1.0, 0.8])],
+              *[curve("lift", "hil", s, [0.0, v / 2, v], steps_per_point=150 + 50 * s)
+                for s, v in enumerate([0.1, 0.5, 0.6, 0.3])],
+              *[curve("can", "steer", s, [0.0, v, v]) for s, v in enumerate([0.2, 0.6, 0.4])],
+              *[curve("can", "hil", s, [0.0, v, v]) for s, v in enumerate([0.1, 0.3, 0.5])])
+
+
+def test_an_interval_moves_only_where_its_own_runs_changed():
+    # a new algorithm leaves every other comparison's interval as it was (each cell has its own random stream)
+    more = table(NOISY, *[curve(task, "rlif", s, [0.0, 0.1 * s, 0.2 * s]) for task in ("lift", "can") for s in range(3)])
+    before = success_improvements(NOISY, resamples=300).set_index("baseline")
+    after = success_improvements(more, resamples=300).set_index("baseline")
+    assert (after.loc["hil", "low"], after.loc["hil", "high"]) == (before.loc["hil", "low"], before.loc["hil", "high"])
+    # a new Can seed leaves Lift's effort intervals as they were
+    can_seed = table(NOISY, curve("can", "hil", 3, [0.0, 0.2, 0.2]))
+    lift = lambda m: effort_ratios(m, {"lift": 0.3, "can": 0.3}, resamples=300).query("task == 'lift'")  # noqa: E731
+    pd.testing.assert_frame_equal(lift(NOISY), lift(can_seed))
+    assert not lift(NOISY)[["low", "high"]].isna().any().any()
+
+
+def test_the_effort_interval_holds_the_point_and_counts_the_resamples_that_never_reach():
+    efforts = effort_ratios(NOISY, {"lift": 0.3}, resamples=400).set_index(["task", "algorithm"])
+    hil = efforts.loc[("lift", "hil")]
+    assert hil["low"] <= hil["ratio_to_steer"] <= hil["high"] and hil["low"] < hil["high"]
+    # HIL's resampled mean curve misses 0.3 when the draw holds mostly its seeds 0 and 3 (0.1 and 0.3 at the end)
+    assert 0 < hil["resamples_not_reaching"] < 400

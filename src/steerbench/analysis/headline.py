@@ -24,18 +24,23 @@ intervals at ``LEVEL``.
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pandas as pd
 
 from .statistics import LEVEL
 
 REFERENCE = "steer"
-RESAMPLES = 2000
+RESAMPLES = 10_000
 
 
 def final_success(metrics: pd.DataFrame) -> pd.DataFrame:
     """Per task, algorithm and seed: the success at the run's last evaluation."""
-    last = metrics.sort_values("env_step").groupby(["task", "algorithm", "seed"], sort=True).tail(1)
+    # sorted by seed too, so each cell's values come in seed order, and a resample picks the same seeds,
+    # whatever order the runs were read in
+    ordered = metrics.sort_values(["task", "algorithm", "seed", "env_step"], kind="stable")
+    last = ordered.groupby(["task", "algorithm", "seed"], sort=True).tail(1)
     return last[["task", "algorithm", "seed", "success_rate", "env_step"]].reset_index(drop=True)
 
 
@@ -44,12 +49,20 @@ def _by_task(table: pd.DataFrame, algorithm: str, column: str) -> dict[str, np.n
     return {task: group[column].to_numpy(float) for task, group in rows.groupby("task", sort=True)}
 
 
-def _resample(per_task: dict[str, np.ndarray], rng: np.random.Generator) -> dict[str, np.ndarray]:
-    return {task: values[rng.integers(0, len(values), len(values))] for task, values in per_task.items()}
+def _stream(seed: int, *names: str) -> np.random.Generator:
+    """The random stream of one (algorithm, task) cell, keyed by their names rather than by its place in a loop.
+
+    So the resamples of a cell never change when runs of another task or
+    another algorithm are added: a headline interval moves only where its own
+    runs changed (one shared stream made every interval shift a little with
+    each shipped run).
+    """
+    return np.random.default_rng([seed, *(zlib.crc32(name.encode()) for name in names)])
 
 
-def _task_mean(per_task: dict[str, np.ndarray]) -> float:
-    return float(np.mean([values.mean() for values in per_task.values()]))
+def _resampled_means(values: np.ndarray, resamples: int, rng: np.random.Generator) -> np.ndarray:
+    """(resamples,): the mean of ``values`` resampled with replacement, ``resamples`` times."""
+    return values[rng.integers(0, len(values), (resamples, len(values)))].mean(axis=1)
 
 
 def improvement(s: float, b: float) -> tuple[float, str]:
@@ -66,43 +79,48 @@ def success_improvements(metrics: pd.DataFrame, reference: str = REFERENCE, resa
     finals = final_success(metrics)
     tasks = sorted(set(finals.loc[finals["algorithm"] == reference, "task"]))
     finals = finals[finals["task"].isin(tasks)]
-    ours = _by_task(finals, reference, "success_rate")
     found = list(dict.fromkeys(finals["algorithm"]))
-    others = [a for a in [*[a for a in order if a in found], *found] if a != reference]
-    others = list(dict.fromkeys(others))
-    samples = {a: _by_task(finals, a, "success_rate") for a in others}
+    others = list(dict.fromkeys(a for a in [*[a for a in order if a in found], *found] if a != reference))
+    samples = {a: _by_task(finals, a, "success_rate") for a in [reference, *others]}
+    # per algorithm and task: the point (mean over seeds) and its resampled means
+    points = {a: {t: v.mean() for t, v in per_task.items()} for a, per_task in samples.items()}
+    draws = {a: {t: _resampled_means(v, resamples, _stream(seed, a, t)) for t, v in per_task.items()}
+             for a, per_task in samples.items()}
+
+    def over_tasks(cells: dict[str, dict]) -> tuple[float, np.ndarray]:
+        """(point, draws) of the mean over tasks, every task weighing the same."""
+        return float(np.mean([cells["point"][t] for t in tasks])), np.mean([cells["draws"][t] for t in tasks], axis=0)
+
+    ours = over_tasks({"point": points[reference], "draws": draws[reference]})
     rows = []
     for name in others:
-        if set(samples[name]) != set(ours):
+        if set(samples[name]) != set(tasks):
             continue  # compared only on tasks where both ran
-        rows.append(_improvement_row(name, ours, lambda draw: samples[name] if draw is None else
-                                     _resample(samples[name], draw), resamples, seed, level))
+        theirs = over_tasks({"point": points[name], "draws": draws[name]})
+        rows.append(_improvement_row(name, ours, theirs, level, len(tasks)))
     if others:
-        def best_per_task(draw):
-            chosen = {}
-            for task in ours:
-                candidates = [samples[a][task] for a in others if task in samples[a]]
-                candidates = candidates if draw is None else [c[draw.integers(0, len(c), len(c))] for c in candidates]
-                chosen[task] = max(candidates, key=np.mean)
-            return chosen
-        rows.append(_improvement_row("best other per task", ours, best_per_task, resamples, seed, level))
+        # the best other algorithm of each task, chosen afresh in every resample
+        best = {"point": {t: max(points[a][t] for a in others if t in points[a]) for t in tasks},
+                "draws": {t: np.max([draws[a][t] for a in others if t in draws[a]], axis=0) for t in tasks}}
+        rows.append(_improvement_row("best other per task", ours, over_tasks(best), level, len(tasks)))
     return pd.DataFrame(rows)
 
 
-def _improvement_row(name, ours, theirs, resamples, seed, level) -> dict:
-    s, b = _task_mean(ours), _task_mean(theirs(None))
+def _improvement_row(name: str, ours: tuple[float, np.ndarray], theirs: tuple[float, np.ndarray], level: float,
+                     tasks: int) -> dict:
+    (s, s_draws), (b, b_draws) = ours, theirs
     value, kind = improvement(s, b)
-    rng = np.random.default_rng(seed)
-    draws = []
-    for _ in range(resamples):
-        s_draw, b_draw = _task_mean(_resample(ours, rng)), _task_mean(theirs(rng))
-        draws.append((s_draw - b_draw) / b_draw if kind == "relative" and b_draw > 0 else
-                     (s_draw - b_draw if kind == "absolute" else np.nan))
-    draws = np.asarray(draws)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        draws = np.where(b_draws > 0, (s_draws - b_draws) / b_draws, np.nan) if kind == "relative" else s_draws - b_draws
     low, high = np.nanquantile(draws, [(1 - level) / 2, (1 + level) / 2])
     return {"baseline": name, "steer_success": s, "baseline_success": b, "difference": s - b,
             "improvement": value, "kind": kind,
-            "low": float(low), "high": float(high), "tasks": len(ours), "undefined_resamples": int(np.isnan(draws).sum())}
+            "low": float(low), "high": float(high), "tasks": tasks, "undefined_resamples": int(np.isnan(draws).sum())}
+
+
+# success rates are multiples of 1/episodes and a mean over seeds of them may land a rounding error below a
+# threshold it equals
+TOLERANCE = 1e-9
 
 
 def effort_to_threshold(runs: pd.DataFrame) -> tuple[float, bool]:
@@ -112,10 +130,23 @@ def effort_to_threshold(runs: pd.DataFrame) -> tuple[float, bool]:
     """
     curve = runs.groupby("env_step", sort=True)[["success_rate", "intervention_steps"]].mean()
     threshold = float(runs["threshold"].iloc[0])
-    reached = curve[curve["success_rate"] >= threshold]
+    reached = curve[curve["success_rate"] >= threshold - TOLERANCE]
     if len(reached):
         return float(reached["intervention_steps"].iloc[0]), True
     return float(curve["intervention_steps"].iloc[-1]), False
+
+
+def _resampled_efforts(runs: pd.DataFrame, threshold: float, resamples: int,
+                       rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(steps, reached), each (resamples,): :func:`effort_to_threshold` of the runs' seeds resampled with replacement."""
+    success = runs.pivot_table(index="seed", columns="env_step", values="success_rate").to_numpy(float)
+    steps = runs.pivot_table(index="seed", columns="env_step", values="intervention_steps").to_numpy(float)
+    picks = rng.integers(0, len(success), (resamples, len(success)))
+    with np.errstate(invalid="ignore"):  # a seed without an evaluation the others have
+        mean_success, mean_steps = np.nanmean(success[picks], axis=1), np.nanmean(steps[picks], axis=1)
+    hits = mean_success >= threshold - TOLERANCE
+    first = hits.argmax(axis=1)
+    return mean_steps[np.arange(resamples), first], hits.any(axis=1)
 
 
 def effort_ratios(metrics: pd.DataFrame, thresholds: dict[str, float], reference: str = REFERENCE,
@@ -129,26 +160,26 @@ def effort_ratios(metrics: pd.DataFrame, thresholds: dict[str, float], reference
         task_rows = metrics[metrics["task"] == task].assign(threshold=threshold)
         if reference not in set(task_rows["algorithm"]):
             continue
-        per_seed = {a: dict(list(g.groupby("seed"))) for a, g in task_rows.groupby("algorithm", sort=False)}
-        ours, ours_reached = effort_to_threshold(task_rows[task_rows["algorithm"] == reference])
-        rng = np.random.default_rng(seed)
-        for name, seeds in per_seed.items():
-            steps, reached = effort_to_threshold(pd.concat(seeds.values()))
+        by_algorithm = dict(list(task_rows.groupby("algorithm", sort=False)))
+        ours, ours_reached = effort_to_threshold(by_algorithm[reference])
+        our_steps, our_hits = _resampled_efforts(by_algorithm[reference], threshold, resamples,
+                                                 _stream(seed, "effort", reference, task))
+        for name, runs in by_algorithm.items():
+            steps, reached = effort_to_threshold(runs)
             ratio = steps / ours if ours > 0 else np.nan
-            draws = []
+            finite = np.array([])
             if reached and ours_reached:
-                for _ in range(resamples):
-                    draw = lambda runs: pd.concat([runs[k] for k in rng.choice(list(runs), len(runs))])  # noqa: E731
-                    theirs_steps, theirs_hit = effort_to_threshold(draw(seeds))
-                    our_steps, our_hit = effort_to_threshold(draw(per_seed[reference]))
-                    draws.append(theirs_steps / our_steps if theirs_hit and our_hit and our_steps > 0 else np.nan)
-            draws = np.asarray(draws, float)
-            finite = draws[np.isfinite(draws)]
+                their_steps, their_hits = _resampled_efforts(runs, threshold, resamples,
+                                                             _stream(seed, "effort", name, task))
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    draws = np.where(their_hits & our_hits & (our_steps > 0), their_steps / our_steps, np.nan)
+                finite = draws[np.isfinite(draws)]
             low, high = np.quantile(finite, [(1 - level) / 2, (1 + level) / 2]) if len(finite) else (np.nan, np.nan)
             rows.append({"task": task, "algorithm": name, "threshold": threshold, "reached": reached,
                          "intervention_steps": steps, "steer_reached": ours_reached, "ratio_to_steer": ratio,
                          "ratio_is_lower_bound": not reached, "low": float(low), "high": float(high),
-                         "resamples_not_reaching": int(len(draws) - len(finite)), "seeds": len(seeds)})
+                         "resamples_not_reaching": int(resamples - len(finite)) if reached and ours_reached else 0,
+                         "seeds": runs["seed"].nunique()})
     return pd.DataFrame(rows)
 
 
