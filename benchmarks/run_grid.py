@@ -1,4 +1,4 @@
-"""Run the lite grid block by block, shipping each block's runs as soon as it completes.
+"""Run the lite grid run by run, two at a time, shipping each run as soon as it completes.
 
 Usage, from a worktree at a committed revision with its own virtual environment
 (so that edits elsewhere never change a job midway, and every run records a
@@ -9,14 +9,23 @@ clean git revision)::
     nohup python benchmarks/run_grid.py --ship-to ../main/shipped/lite/runs \\
         --block lift:0-2 --block can:0-2 --block square:0-2 --block lift:3-4 > grid.log 2>&1 &
 
-Each ``--block TASK:SEEDS[:HUMANS]`` runs every grid run of that task (all
+Each ``--block TASK:SEEDS[:HUMANS]`` names every grid run of that task (all
 algorithms and human models of ``runs.grid`` at the scale, or only the human
-models named) with those seeds, through Snakemake
-(``--cores``, one thread per run), then copies the completed runs' small tables
-to ``--ship-to`` (``steerbench ship-runs``).  A block whose runs are already
-complete costs nothing; a killed block resumes from each run's ``state.pkl``
-on the same machine.  The order of the blocks is the order that ships whole
-figures soonest (docs/grid_plan.md).
+models named) with those seeds.  The runs of all blocks form one queue, in
+block order (the order that ships whole figures soonest, docs/grid_plan.md):
+
+1. one Snakemake call builds what the runs read (demos, experts, the fitted
+   humans; ``--omit-from run``);
+2. then ``--cores`` workers take runs off the queue, each through its own
+   one-run Snakemake call (``--nolock``: the calls share the finished upstream
+   and write disjoint outputs), so that a block's last long run never leaves a
+   core idle: the next block's runs start beside it;
+3. each run that completes is copied at once to ``--ship-to``
+   (``steerbench ship-runs``); commit them there.
+
+A run already complete costs nothing; a killed run resumes from its
+``state.pkl`` on the same machine.  ``--workdir`` runs the grid of another
+worktree with this driver (its own virtual environment must be active).
 """
 
 from __future__ import annotations
@@ -58,35 +67,78 @@ def block_targets(resolved: dict, scale: str, task: str, seeds: list[int], human
     return [f"results/{scale}/runs/{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}/metrics.csv" for r in runs]
 
 
+def snakemake(scale: str, cores: int, targets: list[str], *extra: str) -> list[str]:
+    return ["snakemake", "--cores", str(cores), "--rerun-incomplete", "--config", f"scale={scale}", *extra,
+            "--", *targets]
+
+
+def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll_s: float = 10.0) -> list[str]:
+    """Run ``command(target)`` for each target of ``queue``, ``workers`` at a time, and ``ship()`` after each success.
+
+    A run has succeeded when its command exits 0 and its target exists.  Returns the targets that failed.
+    """
+    running: dict[str, tuple[subprocess.Popen, float]] = {}
+    pending, failed, done = list(queue), [], 0
+    try:
+        while pending or running:
+            while pending and len(running) < workers:
+                target = pending.pop(0)
+                running[target] = (subprocess.Popen(command(target), cwd=workdir), time.time())
+            time.sleep(poll_s)
+            for target, (process, started) in list(running.items()):
+                if process.poll() is None:
+                    continue
+                del running[target]
+                ok = process.returncode == 0 and (workdir / target).is_file()
+                done += ok
+                failed += [] if ok else [target]
+                print(f"[grid] {Path(target).parent}: {'complete' if ok else f'FAILED (exit {process.returncode})'} "
+                      f"in {(time.time() - started) / 60:.0f} min; {done + len(failed)}/{len(queue)} done, "
+                      f"{len(running)} running, {len(pending)} queued", flush=True)
+                if ok:
+                    ship()
+    finally:  # stopped (Ctrl-C, kill): stop the runs too; each resumes from its state.pkl next time
+        for process, _ in running.values():
+            process.terminate()
+    return failed
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--block", action="append", required=True,
                         help="TASK:SEEDS[:HUMANS] (human models, comma-separated; default all), in the order to run")
     parser.add_argument("--scale", default="lite")
-    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--cores", type=int, default=2, help="runs side by side, one thread each")
     parser.add_argument("--ship-to", required=True, help="the repository's shipped/<scale>/runs folder")
+    parser.add_argument("--workdir", type=Path, default=ROOT, help="the worktree whose grid to run (default: this one)")
     args = parser.parse_args(argv)
-    config = yaml.safe_load((ROOT / "config.yaml").read_text())
-    resolved = resolve_scale(config, args.scale)
+    workdir = args.workdir.resolve()
+    ship_to = str(Path(args.ship_to).resolve())
+    resolved = resolve_scale(yaml.safe_load((workdir / "config.yaml").read_text()), args.scale)
+    queue = []
     for text in args.block:
         task, seeds, humans = parse_block(text)
         if task not in resolved["tasks"]:
             raise SystemExit(f"--block {text!r}: {task!r} is not a task of scale {args.scale}")
-        targets = block_targets(resolved, args.scale, task, seeds, humans)
-        if not targets:
-            print(f"[grid] {text}: no runs in runs.grid", flush=True)
-            continue
-        started = time.time()
-        print(f"[grid] {text}: {len(targets)} runs", flush=True)
-        done = subprocess.run(["snakemake", "--cores", str(args.cores), "--keep-going", "--rerun-incomplete",
-                               "--config", f"scale={args.scale}", "--", *targets], cwd=ROOT)
-        complete = sum((ROOT / t).is_file() for t in targets)
-        print(f"[grid] {text}: {complete}/{len(targets)} complete in {(time.time() - started) / 60:.0f} min "
-              f"(snakemake exit {done.returncode})", flush=True)
-        if complete:
-            subprocess.run(["steerbench", "ship-runs", f"results/{args.scale}/runs", "--to", args.ship_to],
-                           cwd=ROOT, check=True)
-    return 0
+        targets = [t for t in block_targets(resolved, args.scale, task, seeds, humans) if t not in queue]
+        missing = [t for t in targets if not (workdir / t).is_file()]
+        print(f"[grid] {text}: {len(targets)} runs, {len(missing)} to run", flush=True)
+        queue += missing
+    if not queue:
+        return 0
+    started = time.time()
+    subprocess.run(snakemake(args.scale, args.cores, queue, "--omit-from", "run"), cwd=workdir, check=True)
+    failed = run_queue(
+        queue, workdir, args.cores,
+        command=lambda target: snakemake(args.scale, 1, [target], "--nolock", "--quiet", "rules"),
+        ship=lambda: subprocess.run(["steerbench", "ship-runs", f"results/{args.scale}/runs", "--to", ship_to],
+                                    cwd=workdir, check=True))
+    print(f"[grid] {len(queue) - len(failed)}/{len(queue)} runs complete in "
+          f"{(time.time() - started) / 3600:.1f} h", flush=True)
+    for target in failed:
+        run = Path(target).parent.relative_to(f"results/{args.scale}/runs")
+        print(f"[grid] failed: {target}; its log: results/{args.scale}/logs/runs/{run}.log", flush=True)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

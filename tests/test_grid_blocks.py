@@ -30,3 +30,27 @@ def test_the_three_task_block_leaves_the_human_model_figures_runs_for_later():
     assert len(main) == 8 * 3 + 3  # the eight algorithms, and Fig. 18's HG-DAgger without the demos
     assert all("/stagnation/" in t for t in main) and len(everything) > len(main)
     assert "results/lite/runs/lift/steer/stagnation/seed0/metrics.csv" in main
+
+
+def test_the_queue_runs_at_most_workers_at_once_ships_each_success_and_returns_the_failures(tmp_path):
+    from run_grid import run_queue
+
+    # each fake run records its start and end, and writes its target unless it is the one that fails
+    script = ("import sys, time, pathlib; target = pathlib.Path(sys.argv[1]); log = pathlib.Path('log.txt');"
+              "log.open('a').write(f'start {target}\\n'); time.sleep(0.3);"
+              "target.parent.mkdir(parents=True, exist_ok=True);"
+              "target.write_text('') if 'bad' not in str(target) else None;"
+              "log.open('a').write(f'end {target}\\n')")
+    queue = [f"runs/{name}/metrics.csv" for name in ("a", "bad", "c", "d", "e")]
+    shipped = []
+    failed = run_queue(queue, tmp_path, 2, command=lambda target: [sys.executable, "-c", script, target],
+                       ship=lambda: shipped.append(sorted(p.parent.name for p in tmp_path.glob("runs/*/metrics.csv"))),
+                       poll_s=0.05)
+    assert failed == ["runs/bad/metrics.csv"]
+    assert len(shipped) == 4 and shipped[-1] == ["a", "c", "d", "e"]  # shipped after every success, not at the end
+    events, running, most = (tmp_path / "log.txt").read_text().split("\n"), 0, 0
+    for event in filter(None, events):
+        running += 1 if event.startswith("start") else -1
+        most = max(most, running)
+    assert most == 2
+    assert [e.split()[1] for e in events if e.startswith("start")] == queue  # in queue order
