@@ -31,6 +31,7 @@ worktree with this driver (its own virtual environment must be active).
 from __future__ import annotations
 
 import argparse
+import signal
 import subprocess
 import sys
 import time
@@ -112,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ship-to", required=True, help="the repository's shipped/<scale>/runs folder")
     parser.add_argument("--workdir", type=Path, default=ROOT, help="the worktree whose grid to run (default: this one)")
     args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # so `kill` stops the runs too (run_queue's finally)
     workdir = args.workdir.resolve()
     ship_to = str(Path(args.ship_to).resolve())
     resolved = resolve_scale(yaml.safe_load((workdir / "config.yaml").read_text()), args.scale)
@@ -130,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     subprocess.run(snakemake(args.scale, args.cores, queue, "--omit-from", "run"), cwd=workdir, check=True)
     failed = run_queue(
         queue, workdir, args.cores,
-        command=lambda target: snakemake(args.scale, 1, [target], "--nolock", "--quiet", "rules"),
+        command=lambda target: snakemake(args.scale, 1, [target], "--nolock", "--quiet", "all"),
         ship=lambda: subprocess.run(["steerbench", "ship-runs", f"results/{args.scale}/runs", "--to", ship_to],
                                     cwd=workdir, check=True))
     print(f"[grid] {len(queue) - len(failed)}/{len(queue)} runs complete in "
