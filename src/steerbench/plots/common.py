@@ -24,6 +24,14 @@ def save_figure(fig, out_stem: str | Path) -> list[Path]:
     return written
 
 
+def finish_figure(fig, title: str, caption: str, bottom: float = 0.05, right: float = 1.0) -> None:
+    """The end of every figure: its title, the layout (``right`` < 1 leaves room for a legend beside the axes),
+    and the footnote with its scale and data source."""
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, bottom, right, 1))
+    footnote(fig, caption)
+
+
 def footnote(fig, text: str) -> None:
     """The scale and data provenance every figure carries, wrapped to the figure's width."""
     width = max(40, int(fig.get_figwidth() * 16))  # characters of 7-pt text per line

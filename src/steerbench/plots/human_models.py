@@ -28,7 +28,7 @@ import pandas as pd
 
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
-from .common import footnote, markdown_page, save_figure, shared_legend
+from .common import finish_figure, markdown_page, save_figure, shared_legend
 from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
                          missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
 
@@ -83,9 +83,7 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
     rows_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
                                    "pi_h correcting).")
     caption = _caption(metrics, scale, sources, rows_text)
-    fig.suptitle(target.title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 0.84, 1))
-    footnote(fig, caption)
+    finish_figure(fig, target.title, caption, bottom=0.05, right=0.84)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
     lines = ["| human model | task | algorithm | final success | seeds |", "|---|---|---|---|---|"]
@@ -177,9 +175,7 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
                        "reference humans' ranking (Table 3); an undefined correlation (all tied, or fewer than two algorithms "
                        "in common) is drawn at 0.")
-    fig.suptitle(target.title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
-    footnote(fig, caption)
+    finish_figure(fig, target.title, caption, bottom=0.05)
     written = save_figure(fig, out_stem)
     lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) |", "|---|---|---|---|"]
     def shown(value, algorithms):
@@ -230,9 +226,7 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     shared_legend(fig, axes, fontsize=7)
     caption = _caption(metrics, scale, sources, "Intervention rate: the share of the last 1000 training steps under "
                        "a takeover, at each evaluation; mean over seeds.")
-    fig.suptitle(target.title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 0.8, 1))
-    footnote(fig, caption)
+    finish_figure(fig, target.title, caption, bottom=0.05, right=0.8)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
     lines = ["| algorithm | task | human model | rate at the first evaluation after 0 | rate at the end |",

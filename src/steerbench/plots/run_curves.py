@@ -21,7 +21,7 @@ import pandas as pd
 from ..analysis.statistics import band_coverage, mean_interval
 from ..errors import InputError
 from ..provenance import RUN_PROTOCOL
-from .common import footnote, save_figure, shared_legend
+from .common import finish_figure, save_figure, shared_legend
 
 RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
@@ -183,9 +183,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
             ax.set_ylim(-0.03, 1.03)
     axes[0][0].set_ylabel(ylabel)
     shared_legend(fig, axes)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.08, 0.82, 1))
-    footnote(fig, caption)
+    finish_figure(fig, title, caption, bottom=0.08, right=0.82)
     return fig
 
 

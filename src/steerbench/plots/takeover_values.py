@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from .common import footnote, markdown_page, save_figure, shared_legend
+from .common import finish_figure, markdown_page, save_figure, shared_legend
 from .run_curves import TASK_ORDER, algorithm_labels, algorithm_styles, empty_panel, missing_runs_text, parse_run_name
 
 POINTS_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/"
@@ -163,9 +163,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
                        "deterministic action a_final against the human's first corrective action a_h. Top: under the "
                        "run's own final critic (SAC-based learners; the behaviour-cloning ones have none); bottom: "
                        "under the expert's critic. Boxes: quartiles over onsets of all seeds, whiskers 1.5 IQR.")
-    fig.suptitle(target.title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
-    footnote(fig, caption)
+    finish_figure(fig, target.title, caption, bottom=0.06)
     written = save_figure(fig, out_stem)
     summary = advantages.groupby(["task", "critic", "algorithm"], sort=False)["advantage"].agg(
         ["count", "median", "mean", lambda v: float(np.mean(v > 0))]).reset_index()
@@ -193,6 +191,4 @@ def _caption(points: pd.DataFrame, scale: str, sources, what: str) -> str:
 
 def _finish(fig, axes, title: str, caption: str) -> None:
     shared_legend(fig, axes)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.08, 0.82, 1))
-    footnote(fig, caption)
+    finish_figure(fig, title, caption, bottom=0.08, right=0.82)
