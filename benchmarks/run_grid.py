@@ -68,6 +68,26 @@ def block_targets(resolved: dict, scale: str, task: str, seeds: list[int], human
     return [f"results/{scale}/runs/{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}/metrics.csv" for r in runs]
 
 
+def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path) -> list[str]:
+    """The runs still to make, block after block; within a block, runs killed midway first.
+
+    Those resume from their ``state.pkl`` and ship soonest.  A run named by two blocks is queued once.
+    """
+    queue: list[str] = []
+    for text in blocks:
+        task, seeds, humans = parse_block(text)
+        if task not in resolved["tasks"]:
+            raise SystemExit(f"--block {text!r}: {task!r} is not a task of scale {scale}")
+        targets = [t for t in block_targets(resolved, scale, task, seeds, humans) if t not in queue]
+        missing = [t for t in targets if not (workdir / t).is_file()]
+        missing.sort(key=lambda t: not (workdir / t).with_name("state.pkl").is_file())
+        resumed = sum((workdir / t).with_name("state.pkl").is_file() for t in missing)
+        print(f"[grid] {text}: {len(targets)} runs, {len(missing)} to run ({resumed} resume from a checkpoint)",
+              flush=True)
+        queue += missing
+    return queue
+
+
 def snakemake(scale: str, cores: int, targets: list[str], *extra: str) -> list[str]:
     return ["snakemake", "--cores", str(cores), "--rerun-incomplete", "--config", f"scale={scale}", *extra,
             "--", *targets]
@@ -117,15 +137,7 @@ def main(argv: list[str] | None = None) -> int:
     workdir = args.workdir.resolve()
     ship_to = str(Path(args.ship_to).resolve())
     resolved = resolve_scale(yaml.safe_load((workdir / "config.yaml").read_text()), args.scale)
-    queue = []
-    for text in args.block:
-        task, seeds, humans = parse_block(text)
-        if task not in resolved["tasks"]:
-            raise SystemExit(f"--block {text!r}: {task!r} is not a task of scale {args.scale}")
-        targets = [t for t in block_targets(resolved, args.scale, task, seeds, humans) if t not in queue]
-        missing = [t for t in targets if not (workdir / t).is_file()]
-        print(f"[grid] {text}: {len(targets)} runs, {len(missing)} to run", flush=True)
-        queue += missing
+    queue = build_queue(resolved, args.scale, args.block, workdir)
     if not queue:
         return 0
     started = time.time()

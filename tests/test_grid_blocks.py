@@ -42,8 +42,9 @@ def test_the_queue_runs_at_most_workers_at_once_ships_each_success_and_returns_t
               "target.write_text('') if 'bad' not in str(target) else None;"
               "log.open('a').write(f'end {target}\\n')")
     queue = [f"runs/{name}/metrics.csv" for name in ("a", "bad", "c", "d", "e")]
-    shipped = []
-    failed = run_queue(queue, tmp_path, 2, command=lambda target: [sys.executable, "-c", script, target],
+    shipped, launched = [], []
+    failed = run_queue(queue, tmp_path, 2,
+                       command=lambda target: launched.append(target) or [sys.executable, "-c", script, target],
                        ship=lambda: shipped.append(sorted(p.parent.name for p in tmp_path.glob("runs/*/metrics.csv"))),
                        poll_s=0.05)
     assert failed == ["runs/bad/metrics.csv"]
@@ -53,4 +54,22 @@ def test_the_queue_runs_at_most_workers_at_once_ships_each_success_and_returns_t
         running += 1 if event.startswith("start") else -1
         most = max(most, running)
     assert most == 2
-    assert [e.split()[1] for e in events if e.startswith("start")] == queue  # in queue order
+    assert launched == queue  # in queue order
+
+
+def test_the_queue_keeps_block_order_drops_complete_runs_and_puts_killed_runs_first_in_their_block(tmp_path):
+    from run_grid import build_queue
+
+    resolved = resolve_scale(yaml.safe_load((ROOT / "config.yaml").read_text()), "lite")
+    lift = block_targets(resolved, "lite", "lift", [0], ["stagnation"])
+    can = block_targets(resolved, "lite", "can", [0], ["stagnation"])
+    complete, killed = tmp_path / lift[0], tmp_path / lift[3]
+    complete.parent.mkdir(parents=True), killed.parent.mkdir(parents=True)
+    complete.write_text(""), killed.with_name("state.pkl").write_text("")
+    queue = build_queue(resolved, "lite", ["lift:0:stagnation", "can:0:stagnation", "lift:0"], tmp_path)
+    assert queue[0] == lift[3]  # resumes first
+    assert lift[0] not in queue and len(queue) == len(lift) - 1 + len(can) + (
+        len(block_targets(resolved, "lite", "lift", [0])) - len(lift))  # the third block adds only the other humans
+    assert queue[len(lift) - 1:len(lift) - 1 + len(can)] == can
+    with pytest.raises(SystemExit, match="'hopper' is not a task"):
+        build_queue(resolved, "lite", ["hopper:0"], tmp_path)
