@@ -376,6 +376,10 @@ scales:
           algorithms: [rlif_task_reward]
           humans: [perfect_expert]
           seeds: [0, 1, 2]
+        - tasks: [lift]   # Table 3's sensitivity to how the stagnation human was fitted: Fig. 11's four under
+          algorithms: [steer, steer_no_decay, hg_dagger, hil]  # the parametrisation fitted to the per-stage
+          humans: [stagnation_rates]                           # onset rates (docs/humans.md, "Online")
+          seeds: [0, 1, 2]
         - tasks: [can]
           algorithms: [steer, rlif]
           humans: [perfect_expert]

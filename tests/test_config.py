@@ -191,8 +191,11 @@ def test_the_lite_grid_is_the_three_task_grid_then_the_human_model_figures_block
     assert {(r["task"], r["algorithm"]) for r in rest if r["task"] == "can"} == {
         ("can", "steer"), ("can", "rlif"), ("can", "rlif_task_reward")}
     assert {r["human"] for r in rest} == {"panel", "q_value", "action_diff", "random", "boltzmann", "probit",
-                                          "perfect_expert", "stagnation"}
-    assert len(rest) == 126 and len({tuple(r.values()) for r in runs}) == len(runs)  # no run twice
+                                          "perfect_expert", "stagnation", "stagnation_rates"}
+    # 126 runs for the figures, and 12 for Table 3's sensitivity to how the stagnation human was fitted
+    assert {r["algorithm"] for r in rest if r["human"] == "stagnation_rates"} == {"steer", "steer_no_decay",
+                                                                                  "hg_dagger", "hil"}
+    assert len(rest) == 126 + 12 and len({tuple(r.values()) for r in runs}) == len(runs)  # no run twice
 
 
 def test_a_grid_task_outside_the_scale_is_refused(config):

@@ -119,3 +119,23 @@ def test_rankings_and_their_spearman_correlation_with_the_reference_humans(tmp_p
     assert correlations.loc["stagnation", "spearman_final"] == pytest.approx(1.0)  # same order on the common three
     assert correlations.loc["stagnation", "algorithms"] == 3
     assert correlations.loc["random", "spearman_final"] == pytest.approx(-0.5)
+
+
+def test_the_rankings_average_only_over_tasks_every_algorithm_ran_under_every_human_model():
+    from steerbench.plots.human_models import rankings
+
+    def rows(task, algorithm, human, final):
+        return [{"task": task, "algorithm": algorithm, "human": human, "seed": 0, "env_step": step,
+                 "success_rate": value} for step, value in ((0, 0.0), (1000, final))]
+
+    # HG-DAgger has a Can run too (0.0); averaged in, it would fall below STEER
+    metrics = pd.DataFrame(rows("lift", "steer", "stagnation", 0.5) + rows("lift", "hg_dagger", "stagnation", 0.7)
+                           + rows("can", "hg_dagger", "stagnation", 0.0) + rows("lift", "steer", "panel", 0.4)
+                           + rows("lift", "hg_dagger", "panel", 0.6) + rows("can", "steer", "panel", 0.2))
+    table = rankings(metrics).set_index(["human", "algorithm"])
+    assert table.loc[("stagnation", "hg_dagger"), "final_success"] == pytest.approx(0.7)
+    assert table.loc[("stagnation", "hg_dagger"), "rank_final"] == 1.0
+    assert set(table["ranked_on"]) == {"lift"} and set(table["tasks"]) == {1}
+    disjoint = pd.DataFrame(rows("lift", "steer", "stagnation", 0.5) + rows("can", "hg_dagger", "stagnation", 0.7))
+    with pytest.raises(InputError, match="a task with runs of every algorithm.*stagnation/steer: \\['lift'\\]"):
+        rankings(disjoint)

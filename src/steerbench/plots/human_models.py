@@ -35,7 +35,8 @@ from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_s
 REFERENCE = "panel"
 REFERENCE_TEXT = ("reference humans: the synthetic panel intervening live in the loop (not people; real "
                   "collected runs replace it where they exist)")
-HUMAN_LABELS = {"panel": "reference (synthetic panel)", "perfect_expert": "perfect expert (pi* corrects)"}
+HUMAN_LABELS = {"panel": "reference (synthetic panel)", "perfect_expert": "perfect expert (pi* corrects)",
+                "stagnation_rates": "stagnation (rates fit)"}
 
 
 def _shown(target, sources) -> pd.DataFrame:
@@ -94,7 +95,18 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
 
 
 def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
-    """Per human model and algorithm: final success and AUC (mean over tasks of the mean over seeds), their ranks."""
+    """Per human model and algorithm: final success and AUC (mean over tasks of the mean over seeds), their ranks.
+
+    Only the tasks where every algorithm has runs under every human model count, so that each mean is over the
+    same tasks: an algorithm with runs on one task more is not ranked on a different average (the lite grid has
+    Can runs under the default human only, and ships them one at a time).
+    """
+    cells = metrics.groupby(["human", "algorithm"])["task"].agg(set)
+    tasks = set.intersection(*cells) if len(cells) else set()
+    if not tasks:
+        raise InputError("the rankings need a task with runs of every algorithm under every human model; tasks per "
+                         "(human, algorithm): " + "; ".join(f"{h}/{a}: {sorted(t)}" for (h, a), t in cells.items()))
+    metrics = metrics[metrics["task"].isin(tasks)]
     rows = []
     for (human, algorithm, task), runs in metrics.groupby(["human", "algorithm", "task"], sort=True):
         last = runs.sort_values("env_step").groupby("seed").tail(1)
@@ -105,6 +117,7 @@ def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
     table = per_task.groupby(["human", "algorithm"], as_index=False).agg(
         final_success=("final_success", "mean"), auc=("auc", "mean"), tasks=("task", "nunique"),
         seeds=("seeds", "min"))
+    table["ranked_on"] = ", ".join(sorted(tasks))
     table["rank_final"] = table.groupby("human")["final_success"].rank(ascending=False, method="average")
     table["rank_auc"] = table.groupby("human")["auc"].rank(ascending=False, method="average")
     return table
@@ -130,11 +143,17 @@ def spearman(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(rankings, the runs on the tasks they were made on: what the caption's seed counts describe)."""
+    metrics = _shown(target, sources)
+    table = rankings(metrics)
+    return table, metrics[metrics["task"].isin(table["ranked_on"].iloc[0].split(", "))]
+
+
 def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     from ..fileio import atomic_write_text
 
-    metrics = _shown(target, sources)
-    table = rankings(metrics)
+    table, metrics = _ranked(target, sources)
     humans = _order(table["human"], target.humans)
     styles = algorithm_styles(metrics)
     labels = algorithm_labels(metrics)
@@ -151,15 +170,16 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
                                               f"AUC rank {row['rank_auc'].iloc[0]:g})")
         lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
     caption = _caption(metrics, scale, sources, "Rank by final success (1 = best; the mean final success over tasks "
-                       "in brackets) and rank by area under the curve, under each human model.")
+                       "in brackets) and rank by area under the curve, under each human model, over the tasks with "
+                       f"runs of every algorithm under every human model: {table['ranked_on'].iloc[0]}.")
     markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
 
 
 def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
 
-    metrics = _shown(target, sources)
-    correlations = spearman(rankings(metrics))
+    table, metrics = _ranked(target, sources)
+    correlations = spearman(table)
     humans = _order(correlations["human"], target.humans)
     correlations = correlations.set_index("human").loc[humans].reset_index()
     fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(humans) + 2.0), 3.4))
@@ -173,7 +193,7 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     ax.legend(fontsize=8, frameon=False)
     ax.grid(alpha=0.3, axis="y")
     caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
-                       "reference humans' ranking (Table 3); an undefined correlation (all tied, or fewer than two algorithms "
+                       f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}; an undefined correlation (all tied, or fewer than two algorithms "
                        "in common) is drawn at 0.")
     finish_figure(fig, target.title, caption, bottom=0.05)
     written = save_figure(fig, out_stem)

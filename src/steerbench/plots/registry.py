@@ -33,7 +33,9 @@ ALL_ALGORITHMS = FIG5_ALGORITHMS + ("pvp", "iwr", "sirius")
 FIG11_ALGORITHMS = ("steer", "steer_no_decay", "hg_dagger", "hil")
 FIG18_ALGORITHMS = ("hg_dagger", "hg_dagger_no_offline", "steer")
 FIG19_ALGORITHMS = ("rlif", "rlif_task_reward", "steer")
-GATE_MODELS = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")  # the paper's four, then two
+# the paper's four gating models, two beyond it, and the stagnation gate fitted to the per-stage onset rates
+# instead of the onsets' likelihood (does the ranking depend on how the default human was fitted?)
+GATE_MODELS = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit", "stagnation_rates")
 REFERENCE_HUMANS = "panel"  # the synthetic panel live in the loop; real people's runs where they exist
 
 
