@@ -181,6 +181,12 @@ def test_the_comparison_gives_success_at_the_midpoint_and_end_with_the_spread(tm
     assert 0.0 <= hil["p_reference_better"] <= 1.0
     markdown = comparison_markdown(table, {"steer": "STEER"}, "caption")
     assert "| lift | STEER | 2 | 40% ± 0% (1000) | 85% ± 7% [" in markdown and "P(STEER better)" in markdown
+    # one run: its value, and no interval or spread dressed up as one
+    one = comparison(metrics[metrics["seed"] == 0])
+    lone = comparison_markdown(one, {"steer": "STEER"}, "caption")
+    assert one[["end_success_low", "end_success_high", "end_iqm_low", "end_iqm_high"]].isna().all().all()
+    assert "| lift | STEER | 1 | 40% ± n/a (1000) | 80% ± n/a [n/a, n/a] (2000) | 80% [n/a, n/a] |" in lone
+    assert "± nan" not in lone and "80 ± n/a" in lone
 
 
 def test_intervention_rate_thirds_compare_the_start_and_the_end_of_training():

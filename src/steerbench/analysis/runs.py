@@ -51,7 +51,9 @@ def comparison(metrics: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFram
             _, end_low, end_high = mean_interval(at(end, "success_rate").to_numpy(),
                                                  episodes=None if np.isnan(episodes) else int(episodes))
             auc = area_under_curve(runs)
-            stats = summary[algorithm]
+            stats = dict(summary[algorithm])
+            if runs["seed"].nunique() < 2:  # one run has no spread: no interval, rather than a point posing as one
+                end_low = end_high = stats["iqm_low"] = stats["iqm_high"] = float("nan")
             rows.append({
                 "task": task, "algorithm": algorithm, "seeds": runs["seed"].nunique(),
                 "mid_step": int(middle), "mid_success": at(middle, "success_rate").mean(),
@@ -75,6 +77,10 @@ def _pct(value: float) -> str:
     return "n/a" if pd.isna(value) else f"{value:.0%}"
 
 
+def _count(value: float) -> str:
+    return "n/a" if pd.isna(value) else f"{value:.0f}"
+
+
 def comparison_markdown(table: pd.DataFrame, labels: dict[str, str], caption: str,
                         reference: str = REFERENCE) -> str:
     """The comparison as a Markdown table, with a legend of its statistics and the figure's caption."""
@@ -92,7 +98,7 @@ def comparison_markdown(table: pd.DataFrame, labels: dict[str, str], caption: st
             f"{_pct(row.end_success_high)}] ({row.end_step}) | "
             f"{_pct(row.end_iqm)} [{_pct(row.end_iqm_low)}, {_pct(row.end_iqm_high)}] | "
             f"{_pct(row.auc)} ± {_pct(row.auc_sd)} | {p_better} | "
-            f"{row.intervention_steps:.0f} ± {row.intervention_steps_sd:.0f} | {row.wall_s / 60:.1f} min |")
+            f"{row.intervention_steps:.0f} ± {_count(row.intervention_steps_sd)} | {row.wall_s / 60:.1f} min |")
     legend = (f"Mean ± sd over seeds (ddof 1), step in brackets; the end success's 95 % Student-t interval is "
               f"the curves' band; IQM: rliable's interquartile mean over runs with its stratified bootstrap "
               f"95 % interval (with 3 seeds the IQM is the mean and the interval close to the seeds' min-max, "
