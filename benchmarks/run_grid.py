@@ -24,13 +24,17 @@ block order (the order that ships whole figures soonest, docs/grid_plan.md):
    (``steerbench ship-runs``); commit them there.
 
 A run already complete costs nothing; a killed run resumes from its
-``state.pkl`` on the same machine.  ``--workdir`` runs the grid of another
+``state.pkl`` on the same machine.  Stopping the driver (Ctrl-C, ``kill``)
+stops its runs too; one driver at a time may drive a worktree (a lock in
+``.snakemake/``).  ``--workdir`` runs the grid of another
 worktree with this driver (its own virtual environment must be active).
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
+import os
 import signal
 import subprocess
 import sys
@@ -78,7 +82,7 @@ def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path) ->
         task, seeds, humans = parse_block(text)
         if task not in resolved["tasks"]:
             raise SystemExit(f"--block {text!r}: {task!r} is not a task of scale {scale}")
-        targets = [t for t in block_targets(resolved, scale, task, seeds, humans) if t not in queue]
+        targets = [t for t in dict.fromkeys(block_targets(resolved, scale, task, seeds, humans)) if t not in queue]
         missing = [t for t in targets if not (workdir / t).is_file()]
         missing.sort(key=lambda t: not (workdir / t).with_name("state.pkl").is_file())
         resumed = sum((workdir / t).with_name("state.pkl").is_file() for t in missing)
@@ -93,10 +97,36 @@ def snakemake(scale: str, cores: int, targets: list[str], *extra: str) -> list[s
             "--", *targets]
 
 
+def start(command: list[str], workdir: Path) -> subprocess.Popen:
+    """A call in its own process group, so that :func:`stop` reaches the training process under Snakemake."""
+    return subprocess.Popen(command, cwd=workdir, start_new_session=True)
+
+
+def stop(process: subprocess.Popen, grace_s: float = 60.0) -> None:
+    """SIGTERM to the call's whole group, then SIGKILL after ``grace_s``.
+
+    Snakemake alone, on SIGTERM, waits for its running job to end, and the run would go on orphaned: a later
+    driver would start it a second time in the same folder.  The run itself stops at once; it resumes from its
+    last ``state.pkl``.
+    """
+    if process.poll() is not None:
+        return
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(process.pid, sig)
+            process.wait(timeout=grace_s)
+            return
+        except ProcessLookupError:
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
 def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll_s: float = 10.0) -> list[str]:
     """Run ``command(target)`` for each target of ``queue``, ``workers`` at a time, and ``ship()`` after each success.
 
     A run has succeeded when its command exits 0 and its target exists.  Returns the targets that failed.
+    A ship that fails is reported and the queue goes on (the next ship copies that run too).
     """
     running: dict[str, tuple[subprocess.Popen, float]] = {}
     pending, failed, done = list(queue), [], 0
@@ -104,7 +134,7 @@ def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll
         while pending or running:
             while pending and len(running) < workers:
                 target = pending.pop(0)
-                running[target] = (subprocess.Popen(command(target), cwd=workdir), time.time())
+                running[target] = (start(command(target), workdir), time.time())
             time.sleep(poll_s)
             for target, (process, started) in list(running.items()):
                 if process.poll() is None:
@@ -117,11 +147,26 @@ def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll
                       f"in {(time.time() - started) / 60:.0f} min; {done + len(failed)}/{len(queue)} done, "
                       f"{len(running)} running, {len(pending)} queued", flush=True)
                 if ok:
-                    ship()
+                    try:
+                        ship()
+                    except (OSError, subprocess.CalledProcessError) as error:
+                        print(f"[grid] shipping failed ({error}); the queue goes on", flush=True)
     finally:  # stopped (Ctrl-C, kill): stop the runs too; each resumes from its state.pkl next time
         for process, _ in running.values():
-            process.terminate()
+            stop(process)
     return failed
+
+
+def hold_lock(workdir: Path):
+    """One driver per worktree: a second would start the same runs again (the one-run calls use ``--nolock``)."""
+    handle = (workdir / ".snakemake").joinpath("grid_driver.lock")
+    handle.parent.mkdir(exist_ok=True)
+    lock = handle.open("w")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        raise SystemExit(f"another run_grid.py drives {workdir} ({handle} is locked); stop it first") from None
+    return lock
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -137,14 +182,22 @@ def main(argv: list[str] | None = None) -> int:
     workdir = args.workdir.resolve()
     ship_to = str(Path(args.ship_to).resolve())
     resolved = resolve_scale(yaml.safe_load((workdir / "config.yaml").read_text()), args.scale)
+    lock = hold_lock(workdir)  # noqa: F841 (held until the driver exits)
     queue = build_queue(resolved, args.scale, args.block, workdir)
     if not queue:
         return 0
     started = time.time()
-    subprocess.run(snakemake(args.scale, args.cores, queue, "--omit-from", "run"), cwd=workdir, check=True)
+    # what the runs read (demos, experts, fitted humans), once; what fails here (a task whose expert does not
+    # train) fails only its own runs below, which may not rebuild it (--allowed-rules run)
+    upstream = start(snakemake(args.scale, args.cores, queue, "--omit-from", "run", "--keep-going"), workdir)
+    try:
+        upstream.wait()
+    finally:
+        stop(upstream)
     failed = run_queue(
         queue, workdir, args.cores,
-        command=lambda target: snakemake(args.scale, 1, [target], "--nolock", "--quiet", "all"),
+        command=lambda target: snakemake(args.scale, 1, [target], "--nolock", "--allowed-rules", "run",
+                                         "--quiet", "all"),
         ship=lambda: subprocess.run(["steerbench", "ship-runs", f"results/{args.scale}/runs", "--to", ship_to],
                                     cwd=workdir, check=True))
     print(f"[grid] {len(queue) - len(failed)}/{len(queue)} runs complete in "

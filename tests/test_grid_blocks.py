@@ -35,9 +35,14 @@ def test_the_three_task_block_leaves_the_human_model_figures_runs_for_later():
 def test_the_queue_runs_at_most_workers_at_once_ships_each_success_and_returns_the_failures(tmp_path):
     from run_grid import run_queue
 
-    # each fake run records its start and end, and writes its target unless it is the one that fails
+    # each fake run records its start and end, and writes its target unless it is the one that fails; the
+    # first waits (up to 20 s) for the second to start, so it fails unless two run at once
     script = ("import sys, time, pathlib; target = pathlib.Path(sys.argv[1]); log = pathlib.Path('log.txt');"
-              "log.open('a').write(f'start {target}\\n'); time.sleep(0.3);"
+              "log.open('a').write(f'start {target}\\n');"
+              "deadline = time.time() + 20\n"
+              "while '/a/' in str(target) and 'runs/bad' not in log.read_text() and time.time() < deadline:"
+              " time.sleep(0.01)\n"
+              "sys.exit(3) if '/a/' in str(target) and 'runs/bad' not in log.read_text() else None;"
               "target.parent.mkdir(parents=True, exist_ok=True);"
               "target.write_text('') if 'bad' not in str(target) else None;"
               "log.open('a').write(f'end {target}\\n')")
@@ -53,7 +58,7 @@ def test_the_queue_runs_at_most_workers_at_once_ships_each_success_and_returns_t
     for event in filter(None, events):
         running += 1 if event.startswith("start") else -1
         most = max(most, running)
-    assert most == 2
+    assert most <= 2  # never more than the workers ('a' only succeeds if 'bad' ran beside it)
     assert launched == queue  # in queue order
 
 
@@ -73,3 +78,26 @@ def test_the_queue_keeps_block_order_drops_complete_runs_and_puts_killed_runs_fi
     assert queue[len(lift) - 1:len(lift) - 1 + len(can)] == can
     with pytest.raises(SystemExit, match="'hopper' is not a task"):
         build_queue(resolved, "lite", ["hopper:0"], tmp_path)
+
+
+def test_stopping_a_call_stops_the_training_process_under_it(tmp_path):
+    import os
+    import time
+
+    from run_grid import start, stop
+
+    # like Snakemake on SIGTERM, the parent waits for its job; the job is what must stop
+    script = "trap '' TERM; sleep 60 & echo $! > child.pid; wait"
+    process = start(["bash", "-c", script], tmp_path)
+    pid_file = tmp_path / "child.pid"
+    for _ in range(200):
+        if pid_file.is_file() and pid_file.read_text().strip():
+            break
+        time.sleep(0.02)
+    child = int(pid_file.read_text())
+    stop(process, grace_s=1.0)
+    assert process.poll() is not None
+    with pytest.raises(ProcessLookupError):
+        for _ in range(100):  # the child is gone (reaped by init) within a moment
+            os.kill(child, 0)
+            time.sleep(0.02)

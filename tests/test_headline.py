@@ -90,6 +90,9 @@ def test_an_interval_moves_only_where_its_own_runs_changed():
     before = success_improvements(NOISY, resamples=300).set_index("baseline")
     after = success_improvements(more, resamples=300).set_index("baseline")
     assert (after.loc["hil", "low"], after.loc["hil", "high"]) == (before.loc["hil", "low"], before.loc["hil", "high"])
+    # a new algorithm leaves the others' effort intervals as they were, on the same task too
+    effort = lambda m: effort_ratios(m, {"lift": 0.3}, resamples=300).set_index("algorithm")  # noqa: E731
+    assert effort(more).loc["hil", ["low", "high"]].tolist() == effort(NOISY).loc["hil", ["low", "high"]].tolist()
     # a new Can seed leaves Lift's effort intervals as they were
     can_seed = table(NOISY, curve("can", "hil", 3, [0.0, 0.2, 0.2]))
     lift = lambda m: effort_ratios(m, {"lift": 0.3, "can": 0.3}, resamples=300).query("task == 'lift'")  # noqa: E731
@@ -103,3 +106,15 @@ def test_the_effort_interval_holds_the_point_and_counts_the_resamples_that_never
     assert hil["low"] <= hil["ratio_to_steer"] <= hil["high"] and hil["low"] < hil["high"]
     # HIL's resampled mean curve misses 0.3 when the draw holds mostly its seeds 0 and 3 (0.1 and 0.3 at the end)
     assert 0 < hil["resamples_not_reaching"] < 400
+
+
+def test_a_seed_without_an_evaluation_the_others_have_keeps_its_columns_aligned():
+    # seed 2 of HIL lacks the 1000-step evaluation: its steps must not shift onto another evaluation's success
+    gappy = table(*[curve("lift", "steer", s, [0.0, 0.5, 0.5]) for s in range(3)],
+                  *[curve("lift", "hil", s, [0.0, 0.0, 0.6], steps_per_point=100 * (s + 1)) for s in range(3)])
+    gappy = gappy.drop(gappy[(gappy["algorithm"] == "hil") & (gappy["seed"] == 2) & (gappy["env_step"] == 1000)].index)
+    hil = effort_ratios(gappy, {"lift": 0.5}, resamples=500).set_index("algorithm").loc["hil"]
+    # every resample reaches 0.6 at the last evaluation, where the seeds have 200, 400, 600 intervention steps
+    assert hil["intervention_steps"] == 400 and hil["ratio_to_steer"] == pytest.approx(4.0)
+    assert hil["resamples_not_reaching"] == 0
+    assert 200 / 100 <= hil["low"] <= 4.0 <= hil["high"] <= 600 / 100

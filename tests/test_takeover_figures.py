@@ -136,6 +136,8 @@ def test_the_rankings_average_only_over_tasks_every_algorithm_ran_under_every_hu
     assert table.loc[("stagnation", "hg_dagger"), "final_success"] == pytest.approx(0.7)
     assert table.loc[("stagnation", "hg_dagger"), "rank_final"] == 1.0
     assert set(table["ranked_on"]) == {"lift"} and set(table["tasks"]) == {1}
-    disjoint = pd.DataFrame(rows("lift", "steer", "stagnation", 0.5) + rows("can", "hg_dagger", "stagnation", 0.7))
-    with pytest.raises(InputError, match="a task with runs of every algorithm.*stagnation/steer: \\['lift'\\]"):
-        rankings(disjoint)
+    # no task with every cell: the task with the most cells, the others left out
+    apart = pd.DataFrame(rows("lift", "steer", "stagnation", 0.5) + rows("can", "hg_dagger", "stagnation", 0.7)
+                         + rows("can", "hil", "stagnation", 0.1))
+    table = rankings(apart)
+    assert set(table["ranked_on"]) == {"can"} and set(table["algorithm"]) == {"hg_dagger", "hil"}

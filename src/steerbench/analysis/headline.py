@@ -24,6 +24,7 @@ intervals at ``LEVEL``.
 
 from __future__ import annotations
 
+import warnings
 import zlib
 
 import numpy as np
@@ -139,10 +140,12 @@ def effort_to_threshold(runs: pd.DataFrame) -> tuple[float, bool]:
 def _resampled_efforts(runs: pd.DataFrame, threshold: float, resamples: int,
                        rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """(steps, reached), each (resamples,): :func:`effort_to_threshold` of the runs' seeds resampled with replacement."""
-    success = runs.pivot_table(index="seed", columns="env_step", values="success_rate").to_numpy(float)
-    steps = runs.pivot_table(index="seed", columns="env_step", values="intervention_steps").to_numpy(float)
+    # one (seed x env_step) grid for both columns, so they stay aligned where a seed lacks an evaluation
+    grid = runs.groupby(["seed", "env_step"])[["success_rate", "intervention_steps"]].mean().unstack("env_step")
+    success, steps = grid["success_rate"].to_numpy(float), grid["intervention_steps"].to_numpy(float)
     picks = rng.integers(0, len(success), (resamples, len(success)))
-    with np.errstate(invalid="ignore"):  # a seed without an evaluation the others have
+    with warnings.catch_warnings():  # an evaluation none of the picked seeds has: NaN, never reached there
+        warnings.simplefilter("ignore", RuntimeWarning)
         mean_success, mean_steps = np.nanmean(success[picks], axis=1), np.nanmean(steps[picks], axis=1)
     hits = mean_success >= threshold - TOLERANCE
     first = hits.argmax(axis=1)

@@ -52,8 +52,9 @@ def comparison(metrics: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFram
                                                  episodes=None if np.isnan(episodes) else int(episodes))
             auc = area_under_curve(runs)
             stats = dict(summary[algorithm])
-            if runs["seed"].nunique() < 2:  # one run has no spread: no interval, rather than a point posing as one
+            if len(at(end, "success_rate")) < 2:  # one run at the end: no interval, rather than a point posing as one
                 end_low = end_high = stats["iqm_low"] = stats["iqm_high"] = float("nan")
+                stats["p_improvement_low"] = stats["p_improvement_high"] = float("nan")
             rows.append({
                 "task": task, "algorithm": algorithm, "seeds": runs["seed"].nunique(),
                 "mid_step": int(middle), "mid_success": at(middle, "success_rate").mean(),
@@ -77,6 +78,10 @@ def _pct(value: float) -> str:
     return "n/a" if pd.isna(value) else f"{value:.0%}"
 
 
+def _fraction(value: float) -> str:
+    return "n/a" if pd.isna(value) else f"{value:.2f}"
+
+
 def _count(value: float) -> str:
     return "n/a" if pd.isna(value) else f"{value:.0f}"
 
@@ -90,7 +95,8 @@ def comparison_markdown(table: pd.DataFrame, labels: dict[str, str], caption: st
              "|---|---|---|---|---|---|---|---|---|---|"]
     for row in table.itertuples():
         p_better = "—" if pd.isna(row.p_reference_better) else (
-            f"{row.p_reference_better:.2f} [{row.p_reference_better_low:.2f}, {row.p_reference_better_high:.2f}]")
+            f"{row.p_reference_better:.2f} [{_fraction(row.p_reference_better_low)}, "
+            f"{_fraction(row.p_reference_better_high)}]")
         lines.append(
             f"| {row.task} | {labels.get(row.algorithm, row.algorithm)} | {row.seeds} | "
             f"{_pct(row.mid_success)} ± {_pct(row.mid_success_sd)} ({row.mid_step}) | "

@@ -99,13 +99,15 @@ def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
 
     Only the tasks where every algorithm has runs under every human model count, so that each mean is over the
     same tasks: an algorithm with runs on one task more is not ranked on a different average (the lite grid has
-    Can runs under the default human only, and ships them one at a time).
+    Can runs under the default human only, and ships them one at a time).  Where no task has them all, the
+    task with the most (human, algorithm) cells is used, and the cells without it are left out.
+    ``ranked_on`` names the tasks.
     """
     cells = metrics.groupby(["human", "algorithm"])["task"].agg(set)
-    tasks = set.intersection(*cells) if len(cells) else set()
+    tasks = set.intersection(*cells)
     if not tasks:
-        raise InputError("the rankings need a task with runs of every algorithm under every human model; tasks per "
-                         "(human, algorithm): " + "; ".join(f"{h}/{a}: {sorted(t)}" for (h, a), t in cells.items()))
+        counts = metrics.groupby("task")[["human", "algorithm"]].apply(lambda m: len(m.drop_duplicates()))
+        tasks = {counts.idxmax()}
     metrics = metrics[metrics["task"].isin(tasks)]
     rows = []
     for (human, algorithm, task), runs in metrics.groupby(["human", "algorithm", "task"], sort=True):
