@@ -64,6 +64,7 @@ nav:
       - Lite expert recipes: expert_recipes.md
       - Lift expert training log: expert_training_log.md
       - Three-task grid plan: grid_plan.md
+      - Why some learners do not learn: diagnosis.md
 plugins:
   - search
   - mkdocstrings:
