@@ -73,7 +73,7 @@ def test_the_page_says_not_reached_with_the_lower_bound_and_no_ratio_for_a_zero_
                              effort_ratios(METRICS, {"lift": 0.4}, resamples=50), {"hil": "HIL", "rlif": "RLIF"},
                              0.5, "scale: test")
     assert "| lift | RLIF | 0.40 | not reached (> 200) | > 2.00 |" in page
-    assert "| RLIF | 0.70 | 0.00 | +0.70 | no ratio (baseline at 0) |" in page
+    assert "| RLIF | can, lift | 0.70 | 0.00 | +0.70 | no ratio (baseline at 0) |" in page
     assert page.rstrip().endswith("scale: test")
 
 
@@ -118,3 +118,12 @@ def test_a_seed_without_an_evaluation_the_others_have_keeps_its_columns_aligned(
     assert hil["intervention_steps"] == 400 and hil["ratio_to_steer"] == pytest.approx(4.0)
     assert hil["resamples_not_reaching"] == 0
     assert 200 / 100 <= hil["low"] <= 4.0 <= hil["high"] <= 600 / 100
+
+
+def test_a_baseline_without_runs_on_every_task_is_compared_on_the_tasks_both_ran():
+    lift_only = METRICS[~((METRICS["task"] == "can") & (METRICS["algorithm"] == "hil"))]
+    rows = success_improvements(lift_only, resamples=100).set_index("baseline")
+    assert rows.loc["hil", "tasks"] == "lift" and rows.loc["rlif", "tasks"] == "can, lift"
+    assert rows.loc["hil", ["steer_success", "baseline_success"]].tolist() == pytest.approx([0.8, 0.4])
+    assert rows.loc["best other per task", "tasks"] == "can, lift"  # RLIF is the best other on Can
+    assert rows.loc["best other per task", "baseline_success"] == pytest.approx((0.4 + 0.0) / 2)

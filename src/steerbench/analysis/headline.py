@@ -88,27 +88,31 @@ def success_improvements(metrics: pd.DataFrame, reference: str = REFERENCE, resa
     draws = {a: {t: _resampled_means(v, resamples, _stream(seed, a, t)) for t, v in per_task.items()}
              for a, per_task in samples.items()}
 
-    def over_tasks(cells: dict[str, dict]) -> tuple[float, np.ndarray]:
-        """(point, draws) of the mean over tasks, every task weighing the same."""
-        return float(np.mean([cells["point"][t] for t in tasks])), np.mean([cells["draws"][t] for t in tasks], axis=0)
+    def over_tasks(cells: dict[str, dict], on: list[str]) -> tuple[float, np.ndarray]:
+        """(point, draws) of the mean over the tasks ``on``, every task weighing the same."""
+        return float(np.mean([cells["point"][t] for t in on])), np.mean([cells["draws"][t] for t in on], axis=0)
 
-    ours = over_tasks({"point": points[reference], "draws": draws[reference]})
     rows = []
     for name in others:
-        if set(samples[name]) != set(tasks):
-            continue  # compared only on tasks where both ran
-        theirs = over_tasks({"point": points[name], "draws": draws[name]})
-        rows.append(_improvement_row(name, ours, theirs, level, len(tasks)))
+        # on the tasks where both ran (a baseline whose runs on a task have not shipped yet keeps its row)
+        common = [t for t in tasks if t in samples[name]]
+        if common:
+            rows.append(_improvement_row(name, over_tasks({"point": points[reference], "draws": draws[reference]},
+                                                          common),
+                                         over_tasks({"point": points[name], "draws": draws[name]}, common),
+                                         level, common))
     if others:
         # the best other algorithm of each task, chosen afresh in every resample
         best = {"point": {t: max(points[a][t] for a in others if t in points[a]) for t in tasks},
                 "draws": {t: np.max([draws[a][t] for a in others if t in draws[a]], axis=0) for t in tasks}}
-        rows.append(_improvement_row("best other per task", ours, over_tasks(best), level, len(tasks)))
+        rows.append(_improvement_row("best other per task",
+                                     over_tasks({"point": points[reference], "draws": draws[reference]}, tasks),
+                                     over_tasks(best, tasks), level, tasks))
     return pd.DataFrame(rows)
 
 
 def _improvement_row(name: str, ours: tuple[float, np.ndarray], theirs: tuple[float, np.ndarray], level: float,
-                     tasks: int) -> dict:
+                     tasks: list[str]) -> dict:
     (s, s_draws), (b, b_draws) = ours, theirs
     value, kind = improvement(s, b)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -116,7 +120,7 @@ def _improvement_row(name: str, ours: tuple[float, np.ndarray], theirs: tuple[fl
     low, high = np.nanquantile(draws, [(1 - level) / 2, (1 + level) / 2])
     return {"baseline": name, "steer_success": s, "baseline_success": b, "difference": s - b,
             "improvement": value, "kind": kind,
-            "low": float(low), "high": float(high), "tasks": tasks, "undefined_resamples": int(np.isnan(draws).sum())}
+            "low": float(low), "high": float(high), "tasks": ", ".join(tasks), "undefined_resamples": int(np.isnan(draws).sum())}
 
 
 # success rates are multiples of 1/episodes and a mean over seeds of them may land a rounding error below a
@@ -190,7 +194,8 @@ def headline_markdown(improvements: pd.DataFrame, efforts: pd.DataFrame, labels:
                       caption: str) -> str:
     """The two claims as a Markdown page."""
     lines = ["## Success: STEER's improvement in final success", "",
-             "| over | STEER | baseline | S - B | improvement | 95 % interval |", "|---|---|---|---|---|---|"]
+             "| over | tasks | STEER | baseline | S - B | improvement | 95 % interval |",
+             "|---|---|---|---|---|---|---|"]
     for row in improvements.itertuples():
         label = labels.get(row.baseline, row.baseline)
         if row.kind == "relative":
@@ -198,8 +203,8 @@ def headline_markdown(improvements: pd.DataFrame, efforts: pd.DataFrame, labels:
         else:
             value = "no ratio (baseline at 0)"
             interval = f"[{row.low:+.2f}, {row.high:+.2f}]"
-        lines.append(f"| {label} | {row.steer_success:.2f} | {row.baseline_success:.2f} | {row.difference:+.2f} | "
-                     f"{value} | {interval} |")
+        lines.append(f"| {label} | {row.tasks} | {row.steer_success:.2f} | {row.baseline_success:.2f} | "
+                     f"{row.difference:+.2f} | {value} | {interval} |")
     lines += ["", f"## Effort: intervention steps to reach {share:.0%} of pi*'s test success", "",
               "| task | algorithm | threshold | intervention steps | ratio to STEER | 95 % interval |",
               "|---|---|---|---|---|---|"]
@@ -214,7 +219,8 @@ def headline_markdown(improvements: pd.DataFrame, efforts: pd.DataFrame, labels:
             steps, ratio = f"{row.intervention_steps:.0f}", f"{row.ratio_to_steer:.2f}"
         interval = f"[{row.low:.2f}, {row.high:.2f}]" if np.isfinite(row.low) else ""
         lines.append(f"| {row.task} | {label} | {row.threshold:.2f} | {steps} | {ratio} | {interval} |")
-    legend = ("Final success: the last evaluation of each run; S and B are means over tasks of the mean over seeds. "
+    legend = ("Final success: the last evaluation of each run; S and B are means over tasks of the mean over seeds, "
+              "on the tasks where both have runs (the row's tasks; the best other per task: every task of STEER). "
               "Intervals: stratified bootstrap over tasks and seeds (runs resampled within each task, independently "
               f"per algorithm), {RESAMPLES} resamples, percentile. Effort: the mean curve over seeds first at or "
               "above the threshold; 'not reached' gives the total intervention steps of the budget as a lower bound.")
