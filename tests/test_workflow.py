@@ -206,7 +206,7 @@ def test_the_reproduction_renders_from_the_shipped_tables(workdir):
     assert (workdir / "figures/fig5.png").stat().st_size > 10_000
     fig10 = (workdir / "figures/fig10.md").read_text()
     assert all(f"| {name} |" in fig10 for name in ("STEER", "PVP", "SIRIUS", "IWR")) and "| HIL |" not in fig10
-    assert "| HIL | 0.60 | 0.60 | +0.00 | +0% |" in (workdir / "figures/headline.md").read_text()
+    assert "| HIL | lift | 0.60 | 0.60 | +0.00 | +0% |" in (workdir / "figures/headline.md").read_text()
 
 
 def test_the_reproduction_renders_from_the_shipped_subset_and_names_the_missing_runs(workdir):
