@@ -88,26 +88,22 @@ def success_improvements(metrics: pd.DataFrame, reference: str = REFERENCE, resa
     draws = {a: {t: _resampled_means(v, resamples, _stream(seed, a, t)) for t, v in per_task.items()}
              for a, per_task in samples.items()}
 
-    def over_tasks(cells: dict[str, dict], on: list[str]) -> tuple[float, np.ndarray]:
-        """(point, draws) of the mean over the tasks ``on``, every task weighing the same."""
-        return float(np.mean([cells["point"][t] for t in on])), np.mean([cells["draws"][t] for t in on], axis=0)
+    def over_tasks(name: str, on: list[str]) -> tuple[float, np.ndarray]:
+        """(point, draws) of ``name``'s mean over the tasks ``on``, every task weighing the same."""
+        return float(np.mean([points[name][t] for t in on])), np.mean([draws[name][t] for t in on], axis=0)
 
     rows = []
     for name in others:
         # on the tasks where both ran (a baseline whose runs on a task have not shipped yet keeps its row)
         common = [t for t in tasks if t in samples[name]]
         if common:
-            rows.append(_improvement_row(name, over_tasks({"point": points[reference], "draws": draws[reference]},
-                                                          common),
-                                         over_tasks({"point": points[name], "draws": draws[name]}, common),
-                                         level, common))
+            rows.append(_improvement_row(name, over_tasks(reference, common), over_tasks(name, common), level, common))
     if others:
         # the best other algorithm of each task, chosen afresh in every resample
-        best = {"point": {t: max(points[a][t] for a in others if t in points[a]) for t in tasks},
-                "draws": {t: np.max([draws[a][t] for a in others if t in draws[a]], axis=0) for t in tasks}}
-        rows.append(_improvement_row("best other per task",
-                                     over_tasks({"point": points[reference], "draws": draws[reference]}, tasks),
-                                     over_tasks(best, tasks), level, tasks))
+        best = "best other per task"
+        points[best] = {t: max(points[a][t] for a in others if t in points[a]) for t in tasks}
+        draws[best] = {t: np.max([draws[a][t] for a in others if t in draws[a]], axis=0) for t in tasks}
+        rows.append(_improvement_row(best, over_tasks(reference, tasks), over_tasks(best, tasks), level, tasks))
     return pd.DataFrame(rows)
 
 
@@ -176,8 +172,8 @@ def effort_ratios(metrics: pd.DataFrame, thresholds: dict[str, float], reference
             ratio = steps / ours if ours > 0 else np.nan
             finite = np.array([])
             if reached and ours_reached:
-                their_steps, their_hits = _resampled_efforts(runs, threshold, resamples,
-                                                             _stream(seed, "effort", name, task))
+                their_steps, their_hits = (our_steps, our_hits) if name == reference else _resampled_efforts(
+                    runs, threshold, resamples, _stream(seed, "effort", name, task))
                 with np.errstate(divide="ignore", invalid="ignore"):
                     draws = np.where(their_hits & our_hits & (our_steps > 0), their_steps / our_steps, np.nan)
                 finite = draws[np.isfinite(draws)]
