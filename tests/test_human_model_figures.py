@@ -89,9 +89,15 @@ def test_table3_fig12_and_fig16_compare_each_model_with_the_reference(tmp_path, 
     target("table3").render(sources, tmp_path / "table3", "test")
     table = pd.read_csv(tmp_path / "table3.csv").set_index(["human", "algorithm"])
     assert table.loc[("panel", "steer"), "rank_final"] == 1 and table.loc[("random", "steer"), "rank_final"] == 3
-    assert "| STEER | 1 (0.90; AUC rank 1) | 3 (0.20; AUC rank 3) |" in (tmp_path / "table3.md").read_text()
+    page = (tmp_path / "table3.md").read_text()
+    assert "| STEER | 1 (0.90; AUC rank 1) | 3 (0.20; AUC rank 3) |" in page
+    # beside the paper: ours among its four (STEER w/o decay has no runs here) / the paper's
+    assert "| STEER | 1 / 1 | - / 1 | - / 3 | - / 1 | 3 / 1 |" in page
+    assert "| STEER w/o decay | - / 2 | - / 2 | - / 1 | - / 3 | - / 3 |" in page
     target("fig12").render(sources, tmp_path / "fig12", "test")
-    assert "| random | 3 | -0.50 |" in (tmp_path / "fig12.md").read_text().replace("−", "-")
+    assert "| random | 3 | -0.50 | -0.50 | +0.40 |" in (tmp_path / "fig12.md").read_text().replace("−", "-")
+    paper_markers = drawn[-1].axes[0].collections[-1]
+    assert paper_markers.get_label().startswith("the paper") and paper_markers.get_offsets()[0][1] == pytest.approx(0.4)
     target("fig16").render(sources, tmp_path / "fig16", "test")
     labels = {line.get_label() for ax in drawn[-1].axes for line in ax.get_lines()}
     assert {"reference (synthetic panel)", "random"} <= labels

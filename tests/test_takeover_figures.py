@@ -121,6 +121,29 @@ def test_rankings_and_their_spearman_correlation_with_the_reference_humans(tmp_p
     assert correlations.loc["random", "spearman_final"] == pytest.approx(-0.5)
 
 
+def test_the_papers_table3_gives_the_spearman_correlations_of_its_fig12():
+    from steerbench.plots.human_models import paper_rankings, spearman
+
+    # by hand from the paper's Table 3: sum of squared rank differences 0, 6, 2, 6 over four algorithms,
+    # rho = 1 - 6 * d2 / (4 * 15)
+    correlations = spearman(paper_rankings()).set_index("human")["spearman_final"]
+    assert correlations.to_dict() == pytest.approx({"stagnation": 1.0, "q_value": 0.4, "action_diff": 0.8,
+                                                    "random": 0.4})
+
+
+def test_our_ranks_are_also_given_among_the_papers_four_algorithms_beside_its_ranks():
+    from steerbench.plots.human_models import rankings
+
+    rows = []
+    for algorithm, final in {"steer": 0.3, "steer_no_decay": 0.5, "hg_dagger": 0.7, "hil": 0.1, "iwr": 0.9}.items():
+        rows += [{"task": "lift", "algorithm": algorithm, "human": "panel", "seed": 0, "env_step": step,
+                  "success_rate": value} for step, value in ((0, 0.0), (1000, final))]
+    table = rankings(pd.DataFrame(rows)).set_index("algorithm")
+    assert table.loc["steer", "rank_final"] == 4 and table.loc["steer", "rank_final_of_paper_four"] == 3
+    assert np.isnan(table.loc["iwr", "rank_final_of_paper_four"]) and np.isnan(table.loc["iwr", "paper_rank_final"])
+    assert table["paper_rank_final"].dropna().to_dict() == {"steer": 1, "steer_no_decay": 2, "hg_dagger": 3, "hil": 4}
+
+
 def test_the_rankings_average_only_over_tasks_every_algorithm_ran_under_every_human_model():
     from steerbench.plots.human_models import rankings
 

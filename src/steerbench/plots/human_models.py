@@ -16,6 +16,11 @@ exist; every caption says which was used.
   reference humans' ranking, by final success and by area under the curve.
 - Fig. 16: the intervention rate (share of the last 1000 steps under
   takeover) against env steps, each simulated model beside the reference.
+
+Table 3 and Fig. 12 also show the paper's own Table 3 (``PAPER_TABLE3``) and
+the Spearman correlations it implies, beside ours: the paper ranks four
+algorithms under real people and four gating models; our reference is the
+synthetic panel, so the two reference columns measure different humans.
 """
 
 from __future__ import annotations
@@ -37,6 +42,25 @@ REFERENCE_TEXT = ("reference humans: the synthetic panel intervening live in the
                   "collected runs replace it where they exist)")
 HUMAN_LABELS = {"panel": "reference (synthetic panel)", "perfect_expert": "perfect expert (pi* corrects)",
                 "stagnation_rates": "stagnation (rates fit)"}
+
+# The paper's Table 3 (Appendix A.3): the ranks (1 = best) of four algorithms over its two robomimic tasks under
+# real people intervening and under four simulated gating models, as printed.  Its reference column is real
+# people, keyed here by our reference's name so that `spearman` compares the paper's rankings the way it does ours.
+PAPER_TABLE3 = {
+    REFERENCE: {"steer": 1, "steer_no_decay": 2, "hg_dagger": 3, "hil": 4},
+    "stagnation": {"steer": 1, "steer_no_decay": 2, "hg_dagger": 3, "hil": 4},
+    "q_value": {"steer": 3, "steer_no_decay": 1, "hg_dagger": 2, "hil": 4},
+    "action_diff": {"steer": 1, "steer_no_decay": 3, "hg_dagger": 2, "hil": 4},
+    "random": {"steer": 1, "steer_no_decay": 3, "hg_dagger": 4, "hil": 2},
+}
+PAPER_ALGORITHMS = tuple(PAPER_TABLE3[REFERENCE])
+
+
+def paper_rankings() -> pd.DataFrame:
+    """The paper's Table 3 as a :func:`rankings` table (success ranks only: it gives no AUC ranks)."""
+    rows = [{"human": human, "algorithm": algorithm, "final_success": -float(rank), "auc": np.nan,
+             "rank_final": float(rank)} for human, ranks in PAPER_TABLE3.items() for algorithm, rank in ranks.items()]
+    return pd.DataFrame(rows)
 
 
 def _shown(target, sources) -> pd.DataFrame:
@@ -122,6 +146,12 @@ def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
     table["ranked_on"] = ", ".join(sorted(tasks))
     table["rank_final"] = table.groupby("human")["final_success"].rank(ascending=False, method="average")
     table["rank_auc"] = table.groupby("human")["auc"].rank(ascending=False, method="average")
+    # beside the paper's Table 3: the rank among the paper's four algorithms only, and the paper's rank
+    papers_four = table["algorithm"].isin(PAPER_ALGORITHMS)
+    table["rank_final_of_paper_four"] = table[papers_four].groupby("human")["final_success"].rank(
+        ascending=False, method="average")
+    table["paper_rank_final"] = [PAPER_TABLE3.get(h, {}).get(a, np.nan) for h, a in zip(table["human"],
+                                                                                      table["algorithm"])]
     return table
 
 
@@ -171,11 +201,31 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
             cells.append("" if row.empty else f"{row['rank_final'].iloc[0]:g} ({row['final_success'].iloc[0]:.2f}; "
                                               f"AUC rank {row['rank_auc'].iloc[0]:g})")
         lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
+    lines += ["", *_beside_the_paper(table, labels)]
     caption = _caption(metrics, scale, sources, "Rank by final success (1 = best; the mean final success over tasks "
                        "in brackets) and rank by area under the curve, under each human model, over the tasks with "
-                       f"runs of every algorithm under every human model: {table['ranked_on'].iloc[0]}.")
+                       f"runs of every algorithm under every human model: {table['ranked_on'].iloc[0]}. Beside the "
+                       "paper: our rank among the paper's four algorithms, then the paper's rank (its Table 3, over "
+                       "its two robomimic tasks; its reference is real people, ours the synthetic panel); - where "
+                       "our runs are missing.")
     markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
+
+
+def _beside_the_paper(table: pd.DataFrame, labels: dict) -> list[str]:
+    """Table 3's second part: per paper algorithm and paper column, 'ours / the paper's' rank among its four."""
+    humans = list(PAPER_TABLE3)
+    header = ["**Beside the paper's Table 3** (rank among its four algorithms: ours / the paper's)", "",
+              "| algorithm | " + " | ".join("reference (ours: synthetic panel; the paper: real people)"
+                                          if h == REFERENCE else HUMAN_LABELS.get(h, h) for h in humans) + " |",
+              "|---|" + "---|" * len(humans)]
+    ours = table.set_index(["human", "algorithm"])["rank_final_of_paper_four"]
+    rows = []
+    for algorithm in PAPER_ALGORITHMS:
+        cells = [f"{ours[(h, algorithm)]:g}" if (h, algorithm) in ours.index else "-" for h in humans]
+        rows.append(f"| {labels.get(algorithm, algorithm)} | "
+                    + " | ".join(f"{mine} / {PAPER_TABLE3[h][algorithm]}" for mine, h in zip(cells, humans)) + " |")
+    return header + rows
 
 
 def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
@@ -188,6 +238,10 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     x = np.arange(len(humans))
     ax.bar(x - 0.2, correlations["spearman_final"].fillna(0), 0.4, label="by final success", color="#0072B2")
     ax.bar(x + 0.2, correlations["spearman_auc"].fillna(0), 0.4, label="by area under the curve", color="#E69F00")
+    papers = spearman(paper_rankings()).set_index("human")["spearman_final"]
+    paper_x = [i for i, human in enumerate(humans) if human in papers.index]
+    ax.scatter([x[i] - 0.2 for i in paper_x], [papers[humans[i]] for i in paper_x], marker="D", s=22, color="black",
+               zorder=3, label="the paper (by success; reference: real people)")
     ax.set_xticks(x, [HUMAN_LABELS.get(h, h) for h in humans], rotation=30, ha="right", fontsize=8)
     ax.set_ylim(-1.05, 1.05)
     ax.axhline(0, color="black", lw=0.8)
@@ -195,18 +249,24 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     ax.legend(fontsize=8, frameon=False)
     ax.grid(alpha=0.3, axis="y")
     caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
-                       f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}; an undefined correlation (all tied, or fewer than two algorithms "
-                       "in common) is drawn at 0.")
+                       f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}; an undefined "
+                       "correlation (all tied, or fewer than two algorithms in common) is drawn at 0. Diamonds: the "
+                       "correlations the paper's Table 3 gives (four algorithms, its two robomimic tasks, real people "
+                       "as the reference).")
     finish_figure(fig, target.title, caption, bottom=0.05)
     written = save_figure(fig, out_stem)
-    lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) |", "|---|---|---|---|"]
+    lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) | the paper (final success) |",
+             "|---|---|---|---|---|"]
     def shown(value, algorithms):
         if not np.isnan(value):
             return f"{value:+.2f}"
         return "undefined (fewer than 2 algorithms in common)" if algorithms < 2 else "undefined (ties)"
 
+    def paper(human):
+        return f"{papers[human]:+.2f}" if human in papers.index else "not in the paper"
+
     lines += [f"| {HUMAN_LABELS.get(r.human, r.human)} | {r.algorithms} | {shown(r.spearman_final, r.algorithms)} | "
-              f"{shown(r.spearman_auc, r.algorithms)} |" for r in correlations.itertuples()]
+              f"{shown(r.spearman_auc, r.algorithms)} | {paper(r.human)} |" for r in correlations.itertuples()]
     markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
 
