@@ -23,6 +23,10 @@ block order (the order that ships whole figures soonest, docs/grid_plan.md):
 3. each run that completes is copied at once to ``--ship-to``
    (``steerbench ship-runs``); commit them there.
 
+After each run the driver prints how long the rest of the queue should take:
+each queued run costs the mean wall time of the runs of its task and algorithm
+shipped so far (their ``run.json``), or of its task where none is.
+
 A run already complete costs nothing; a killed run resumes from its
 ``state.pkl`` on the same machine.  Stopping the driver (Ctrl-C, ``kill``)
 stops its runs too; one driver at a time may drive a worktree (a lock in
@@ -34,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import fcntl
+import json
 import os
 import signal
 import subprocess
@@ -92,6 +97,46 @@ def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path) ->
     return queue
 
 
+class RunTimes:
+    """Wall minutes of finished runs per (task, algorithm), to estimate the time the rest of a queue needs."""
+
+    def __init__(self, run_jsons=()):
+        self.minutes: dict[tuple[str, str], list[float]] = {}
+        for path in run_jsons:
+            self.add(path)
+
+    @staticmethod
+    def key(path: str | Path) -> tuple[str, str] | None:
+        """``.../<task>/<algorithm>/<human>/seed<n>/<file>`` -> (task, algorithm); None outside that layout."""
+        parts = Path(path).parts
+        return (parts[-5], parts[-4]) if len(parts) >= 5 else None
+
+    def add(self, run_json: str | Path) -> None:
+        wall_s = json.loads(Path(run_json).read_text()).get("wall_s")
+        if wall_s and self.key(run_json):
+            self.minutes.setdefault(self.key(run_json), []).append(wall_s / 60)
+
+    def estimate(self, target: str) -> float | None:
+        """Minutes one run of ``target``'s task and algorithm takes (else of its task); None if none has run."""
+        if self.key(target) is None:
+            return None
+        task, algorithm = self.key(target)
+        same = self.minutes.get((task, algorithm)) or [m for (t, _), ms in self.minutes.items() if t == task for m in ms]
+        return sum(same) / len(same) if same else None
+
+    def hours_left(self, pending: list[str], running: dict[str, float], workers: int) -> str:
+        """The queue's remaining time, ``running`` mapping each running target to its minutes so far."""
+        minutes, unknown = 0.0, 0
+        for target in [*pending, *running]:
+            estimate = self.estimate(target)
+            if estimate is None:
+                unknown += 1
+                continue
+            minutes += max(estimate - running.get(target, 0.0), 0.0)
+        text = f"about {minutes / 60 / workers:.1f} h left at {workers} side by side"
+        return text + (f", besides {unknown} run(s) of a task not timed yet" if unknown else "")
+
+
 def snakemake(scale: str, cores: int, targets: list[str], *extra: str) -> list[str]:
     return ["snakemake", "--cores", str(cores), "--rerun-incomplete", "--config", f"scale={scale}", *extra,
             "--", *targets]
@@ -122,12 +167,15 @@ def stop(process: subprocess.Popen, grace_s: float = 60.0) -> None:
             continue
 
 
-def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll_s: float = 10.0) -> list[str]:
+def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll_s: float = 10.0,
+              times: RunTimes | None = None) -> list[str]:
     """Run ``command(target)`` for each target of ``queue``, ``workers`` at a time, and ``ship()`` after each success.
 
     A run has succeeded when its command exits 0 and its target exists.  Returns the targets that failed.
-    A ship that fails is reported and the queue goes on (the next ship copies that run too).
+    A ship that fails is reported and the queue goes on (the next ship copies that run too).  With ``times``,
+    each report ends with the time the rest should take, and each run that completes adds its own.
     """
+    times = times or RunTimes()
     running: dict[str, tuple[subprocess.Popen, float]] = {}
     pending, failed, done = list(queue), [], 0
     try:
@@ -143,9 +191,13 @@ def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll
                 ok = process.returncode == 0 and (workdir / target).is_file()
                 done += ok
                 failed += [] if ok else [target]
+                if ok and (workdir / target).with_name("run.json").is_file():
+                    times.add((workdir / target).with_name("run.json"))
+                elapsed = {t: (time.time() - t0) / 60 for t, (_, t0) in running.items()}
                 print(f"[grid] {Path(target).parent}: {'complete' if ok else f'FAILED (exit {process.returncode})'} "
                       f"in {(time.time() - started) / 60:.0f} min; {done + len(failed)}/{len(queue)} done, "
-                      f"{len(running)} running, {len(pending)} queued", flush=True)
+                      f"{len(running)} running, {len(pending)} queued; "
+                      f"{times.hours_left(pending, elapsed, workers)}", flush=True)
                 if ok:
                     try:
                         ship()
@@ -199,7 +251,8 @@ def main(argv: list[str] | None = None) -> int:
         command=lambda target: snakemake(args.scale, 1, [target], "--nolock", "--allowed-rules", "run",
                                          "--quiet", "all"),
         ship=lambda: subprocess.run(["steerbench", "ship-runs", f"results/{args.scale}/runs", "--to", ship_to],
-                                    cwd=workdir, check=True))
+                                    cwd=workdir, check=True),
+        times=RunTimes(sorted(Path(ship_to).glob("*/*/*/seed*/run.json"))))
     print(f"[grid] {len(queue) - len(failed)}/{len(queue)} runs complete in "
           f"{(time.time() - started) / 3600:.1f} h", flush=True)
     for target in failed:

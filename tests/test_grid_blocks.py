@@ -1,5 +1,6 @@
 """benchmarks/run_grid.py's blocks: which runs a block names, and refusals of malformed blocks."""
 
+import json
 import sys
 from pathlib import Path
 
@@ -78,6 +79,27 @@ def test_the_queue_keeps_block_order_drops_complete_runs_and_puts_killed_runs_fi
     assert queue[len(lift) - 1:len(lift) - 1 + len(can)] == can
     with pytest.raises(SystemExit, match="'hopper' is not a task"):
         build_queue(resolved, "lite", ["hopper:0"], tmp_path)
+
+
+def test_the_time_left_is_the_mean_wall_time_per_task_and_algorithm_shared_by_the_workers(tmp_path):
+    from run_grid import RunTimes
+
+    def run_json(task, algorithm, seed, wall_s):
+        path = tmp_path / "runs" / task / algorithm / "stagnation" / f"seed{seed}" / "run.json"
+        path.parent.mkdir(parents=True)
+        path.write_text(json.dumps({"wall_s": wall_s}))
+        return path
+
+    times = RunTimes([run_json("lift", "steer", 0, 1200), run_json("lift", "steer", 1, 2400),
+                      run_json("lift", "hg_dagger", 0, 600)])
+    target = "results/lite/runs/{}/{}/stagnation/seed3/metrics.csv".format
+    assert times.estimate(target("lift", "steer")) == 30.0
+    assert times.estimate(target("lift", "iwr")) == pytest.approx(70 / 3)  # none of its own: its task's mean
+    assert times.estimate(target("can", "steer")) is None
+    # 30 + 10 queued, STEER's 30 running for 20 of them: 50 min on 2 workers; Can's run not yet timed
+    text = times.hours_left([target("lift", "steer"), target("lift", "hg_dagger"), target("can", "iwr")],
+                            {target("lift", "steer").replace("seed3", "seed4"): 20.0}, workers=2)
+    assert text == "about 0.4 h left at 2 side by side, besides 1 run(s) of a task not timed yet"
 
 
 def test_stopping_a_call_stops_the_training_process_under_it(tmp_path):
