@@ -103,6 +103,15 @@ def test_table3_fig12_and_fig16_compare_each_model_with_the_reference(tmp_path, 
     assert {"reference (synthetic panel)", "random"} <= labels
 
 
+def test_fig12_without_the_reference_runs_says_which_are_missing_and_how_to_make_them(tmp_path):
+    folders = [write_run(tmp_path, "lift", a, "random", 0, 0.5) for a in ("steer", "hil")]
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",),
+                      missing=("lift/steer/panel/seed0", "lift/hil/panel/seed0", "lift/steer/random/seed1"))
+    with pytest.raises(InputError, match=r"'panel'.*2 not shipped yet, e.g. lift/steer/panel/seed0.*recompute them "
+                                         r"with: snakemake --cores 2 .*fig12.pdf --config scale=lite"):
+        target("fig12").render(sources, tmp_path / "fig12", "lite")
+
+
 def test_table4_reads_the_runs_settings_beside_the_papers_values(tmp_path):
     folders = [write_run(tmp_path, "lift", "steer", "stagnation", s, 0.5, {"lambda_0": 1.0, "decay": 5e-4})
                for s in (0, 1)]

@@ -229,8 +229,13 @@ def _beside_the_paper(table: pd.DataFrame, labels: dict) -> list[str]:
 
 
 def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
-
     table, metrics = _ranked(target, sources)
+    if REFERENCE not in set(table["human"]):
+        waiting = [name for name in sources.missing if f"/{REFERENCE}/" in name]
+        raise InputError(f"{target.name}: the correlations need the reference humans' runs (human model "
+                         f"{REFERENCE!r}), and none is among the runs given ({len(waiting)} not shipped yet"
+                         + (f", e.g. {waiting[0]}" if waiting else "") + "); recompute them with: snakemake "
+                         f"--cores 2 {out_stem}.pdf --config scale={scale}")
     correlations = spearman(table)
     humans = _order(correlations["human"], target.humans)
     correlations = correlations.set_index("human").loc[humans].reset_index()
