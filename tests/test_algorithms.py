@@ -214,9 +214,10 @@ def test_iwr_gives_interventions_half_of_every_batch():
     iwr = routed("iwr")
     counts = iwr.data.counts()
     assert counts == {DEMO: len(DEMOS), ROBOT: 4, INTERVENTION: 3}  # a successful episode: all of it
-    sample = iwr.data.sample_by_class(np.random.default_rng(0), 20000, {INTERVENTION: 0.5, DEMO: 0.25, ROBOT: 0.25})
-    share = np.mean(sample["actions"][:, 0] == np.float32(0.9))
-    assert abs(share - 0.5) < 0.02
+    # through IWR's own minibatches: uniform sampling would put only 3 of the samples' mass on the corrections
+    actions = np.concatenate([iwr.minibatch()["actions"][:, 0] for _ in range(400)])
+    share = np.mean(actions == np.float32(0.9))
+    assert abs(share - 0.5) < 0.03 and 3 / sum(counts.values()) < 0.3
     from steerbench.algorithms.iwr import class_masses
 
     masses = class_masses(0.5, counts)
@@ -296,8 +297,11 @@ def test_steer_weight_after_n_actor_updates_is_one_minus_epsilon_to_the_n():
         assert steer.actor_updates == n
         weights = steer.actor_extra()["weights"]
         assert np.allclose(weights, (1 - eps) ** n, rtol=1e-6)
-    # a pair stored now starts again at lambda_0
+    # a pair stored now starts again at lambda_0, beside the first pair's decayed weight
     steer.route(transition(9, True, True))
+    assert list(steer.interventions.births[:2]) == [0, 5]
+    weights = steer.actor_extra()["weights"]
+    assert np.allclose(sorted(set(weights.tolist())), [(1 - eps) ** 5, 1.0], rtol=1e-6)
     assert np.isclose(pair_weights(np.array([0, 5]), 5, 1.0, eps)[1], 1.0)
     assert np.allclose(pair_weights(np.array([0, 5]), 8, 2.0, eps), 2.0 * (1 - eps) ** np.array([8, 3]))
     assert np.allclose(make_algorithm("steer_no_decay", spec(), {}).config.decay, 0.0)
@@ -317,16 +321,23 @@ def test_steer_extra_loss_is_the_weighted_negative_log_likelihood():
 
 
 def test_steer_actor_loss_includes_the_intervention_term():
-    """With D_intervene empty the update equals plain SAC's; with pairs it does not."""
+    """With D_intervene empty the update equals plain SAC's; with pairs it adds exactly the weighted NLL."""
     plain = make_algorithm("hil", spec(), {"interventions_to_offline": False})
-    steer = make_algorithm("steer", spec(), {})
-    for algorithm in (plain, steer):
+    steer, twin = make_algorithm("steer", spec(), {}), make_algorithm("steer", spec(), {})
+    for algorithm in (plain, steer, twin):
         for step in STREAM[:2]:
             algorithm.route(step)
     assert np.isclose(float(plain.update(1)["actor_loss"]), float(steer.update(1)["actor_loss"]), rtol=1e-5)
-    steer.route(transition(7, True, True))
-    info = steer.update(2)
-    assert float(info["steer_weight"]) > 0 and np.isfinite(float(info["steer_nll"]))
+    twin.update(1)
+    for algorithm in (steer, twin):
+        algorithm.route(transition(7, True, True))
+    # the twin draws the same minibatches (the same random stream) with the pairs' weights set to zero
+    drawn = twin.actor_extra
+    twin.actor_extra = lambda: {**(extra := drawn()), "weights": np.zeros_like(extra["weights"])}
+    info, without = steer.update(2), twin.update(2)
+    assert float(info["steer_weight"]) > 0 and float(info["steer_loss"]) > 0
+    assert float(without["steer_loss"]) == 0.0
+    assert np.isclose(float(info["actor_loss"]) - float(without["actor_loss"]), float(info["steer_loss"]), rtol=1e-4)
 
 
 def test_hg_dagger_loss_is_pure_likelihood():

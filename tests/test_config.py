@@ -65,8 +65,11 @@ def test_shipped_config_is_valid(config):
 )
 def test_schema_refuses_bad_configs_naming_the_key(config, change, named):
     change(config)
-    with pytest.raises(WorkflowError, match=named):
+    with pytest.raises(WorkflowError) as refused:
         validate(config, SCHEMA)
+    # named in the error itself or in the path of the rule it broke, not only somewhere in the dumped schema
+    head = "\n".join(str(refused.value).splitlines()[:4])
+    assert named in head, head
 
 
 def test_scales_override_the_defaults(config):

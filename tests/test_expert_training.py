@@ -138,7 +138,9 @@ def test_selected_checkpoints_are_measured_again_on_disjoint_test_seeds(trained_
     star = measured["pi_star"]
     assert star["test_episodes"] == 30 and star["test_seeds"] == [config.test_seed, config.test_seed + 29]
     assert star["test_success_rate"] >= 0.8  # the trained point-mass policy generalises to new starts
-    assert measured["pi_h"]["test_success_rate"] <= 1.0 and "test_q_bias" in measured["pi_h"]
+    human = measured["pi_h"]
+    assert human["test_episodes"] == 30 and human["test_seeds"] == star["test_seeds"]  # the same held-out seeds
+    assert np.isfinite(human["test_q_bias"]) and human["test_success_rate"] in {k / 30 for k in range(31)}
 
 
 def test_discounted_returns_of_a_sparse_terminal_reward():

@@ -128,9 +128,9 @@ def test_calibration_of_a_choice_model_searches_the_configured_grid():
     truth = make_gate("probit", {"c": 0.9, "sigma": 0.3})
     table = simulate_gate_table(truth, episodes=40, seed=4)
     data = Prepared.from_table(table, 0)
-    grid = {"c": [0.3, 0.9, 1.5]}
+    grid = {"c": [0.33, 0.91, 1.47]}  # none of them on the default grid, so a fit that ignored this one fails
     fit = fit_gate("probit", data, FitConfig(onset_tolerance=0, grids={"probit": grid}))
-    assert fit.simulated.c in grid["c"] and fit.rule.c in grid["c"]
+    assert fit.simulated.c == 0.91 and fit.rule.c in grid["c"]
 
 
 def test_fit_config_refuses_unknown_gates_and_grids():

@@ -178,7 +178,7 @@ def test_the_comparison_gives_success_at_the_midpoint_and_end_with_the_spread(tm
     assert steer["intervention_steps"] == 80
     assert steer["end_iqm"] == pytest.approx(0.85) and np.isnan(steer["p_reference_better"])
     hil = table[(table["task"] == "lift") & (table["algorithm"] == "hil")].iloc[0]
-    assert 0.0 <= hil["p_reference_better"] <= 1.0
+    assert hil["p_reference_better"] == pytest.approx(1.0)  # STEER's 0.8 and 0.9 beat HIL's every run
     markdown = comparison_markdown(table, {"steer": "STEER"}, "caption")
     assert "| lift | STEER | 2 | 40% ± 0% (1000) | 85% ± 7% [" in markdown and "P(STEER better)" in markdown
     # one run: its value, and no interval or spread dressed up as one

@@ -71,14 +71,16 @@ def test_the_takeover_figures_render_with_a_page_of_their_numbers(name, runs, tm
         assert "| lift | STEER | 1 | 50 | 0.800 |" in page
 
 
-def test_fig14_puts_success_against_the_mean_cumulative_intervention_steps(runs, tmp_path):
+def test_fig14_puts_success_against_the_mean_cumulative_intervention_steps(runs, tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    drawn = []
+    monkeypatch.setattr(plt, "close", lambda fig=None: drawn.append(fig))  # keep the rendered figure open
     sources = Sources(runs=tuple(str(f / "metrics.csv") for f in runs), tasks=("lift",))
     target("fig14").render(sources, tmp_path / "fig14", "test")
-    from steerbench.plots.run_curves import draw_run_curves, read_run_metrics
-
-    fig = draw_run_curves(read_run_metrics(sources.runs), ["steer"], "t", "c", x="intervention_steps",
-                          xlabel="cumulative intervention steps")
-    line = fig.axes[0].get_lines()[0]
+    ax = drawn[-1].axes[0]
+    assert ax.get_xlabel().startswith("cumulative intervention steps")
+    line = next(line for line in ax.get_lines() if line.get_label() == "STEER")
     assert list(line.get_xdata()) == [0, 40, 70] and list(line.get_ydata()) == pytest.approx([0.0, 0.3, 0.6])
 
 

@@ -1,6 +1,7 @@
 """The Snakemake DAG: dry run, lint, refusal of bad configs, and a tiny real run."""
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -38,7 +39,7 @@ def test_dry_run_plans_the_demos_for_every_task(workdir):
     result = snakemake(workdir, "-n", "--quiet", "rules")
     assert result.returncode == 0, result.stderr
     out = result.stdout + result.stderr
-    assert "demos" in out and "3" in out
+    assert re.search(r"^demos\s+3\s*$", out, re.M), out  # the job-stats row: one demos job per task
 
 
 def test_lint_is_clean(workdir):
