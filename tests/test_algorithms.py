@@ -133,6 +133,9 @@ def test_rlif_returns_fit_inside_its_target_clip():
     discounted = float(np.sum(-1.0 * gamma ** takeovers))
     clip = make_algorithm("rlif", spec(), {}).sac.target_clip
     assert discounted < -1.0 and clip[0] <= discounted <= clip[1]
+    # the worst case, a takeover at every step of a long episode, still fits: the floor is -1 / (1 - gamma)
+    worst = -float(np.sum(gamma ** np.arange(10_000)))
+    assert clip[0] == pytest.approx(-1.0 / (1.0 - gamma)) and clip[0] <= worst and clip[1] == 0.0
     assert penalty_return_floor(-1.0, gamma) == clip[0]
 
 

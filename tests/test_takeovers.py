@@ -157,11 +157,16 @@ def test_the_online_gate_matches_the_gate_on_the_whole_episode(bundle):
 
 
 def test_stagnation_human_decides_from_its_history_window(bundle):
-    # delta below any possible progress: never fires; above any: always fires once history exists.
+    # delta below any possible progress: never fires; above any: always fires, from the first step on (before k
+    # steps of history exist, the look-back reaches the episode's start: `lagged`).
     never = SimulatedHuman(make_gate("stagnation", {"k": 3, "delta": -10.0, "alpha": 1.0}), bundle, SegmentLengths((1,)))
     never.reset(0)
     assert not any(never.decide(np.zeros(OBS_DIM), np.zeros(ACT_DIM)).intervening for _ in range(10))
     assert len(never.history) == 4  # k + 1 states kept
+    always = SimulatedHuman(make_gate("stagnation", {"k": 3, "delta": 10.0, "alpha": 1.0}), bundle, SegmentLengths((1,)))
+    always.reset(0)
+    fired = [always.decide(np.zeros(OBS_DIM), np.zeros(ACT_DIM)).intervening for _ in range(10)]
+    assert all(fired) and always.decisions_made == 10  # a 1-step takeover ends where it began: every step decides
 
 
 def test_human_models_come_from_the_fitted_file(bundle, tmp_path):
