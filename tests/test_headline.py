@@ -55,6 +55,12 @@ def test_the_interval_widens_with_spread_over_seeds_and_holds_the_point():
     assert row["low"] < row["improvement"] < row["high"]
     again = success_improvements(noisy, resamples=500, seed=1).iloc[0]
     assert (again["low"], again["high"]) == (row["low"], row["high"])  # seeded
+    # the same means with less spread between seeds: a narrower interval
+    quiet = table(*[curve("lift", "steer", s, [0.0, 0.5, v]) for s, v in enumerate([0.6, 0.7, 0.7, 0.6])],
+                  *[curve("lift", "hil", s, [0.0, 0.2, v]) for s, v in enumerate([0.3, 0.3, 0.3, 0.3])])
+    narrow = success_improvements(quiet, resamples=500, seed=1).iloc[0]
+    assert narrow["improvement"] == pytest.approx(row["improvement"])
+    assert narrow["high"] - narrow["low"] < (row["high"] - row["low"]) / 2
 
 
 def test_effort_is_the_intervention_steps_where_the_mean_curve_first_reaches_the_threshold():
