@@ -112,16 +112,16 @@ class RunTimes:
         return (parts[-5], parts[-4]) if len(parts) >= 5 else None
 
     def add(self, run_json: str | Path) -> None:
-        wall_s = json.loads(Path(run_json).read_text()).get("wall_s")
-        if wall_s and self.key(run_json):
-            self.minutes.setdefault(self.key(run_json), []).append(wall_s / 60)
+        key, wall_s = self.key(run_json), json.loads(Path(run_json).read_text()).get("wall_s")
+        if key and wall_s:
+            self.minutes.setdefault(key, []).append(wall_s / 60)
 
     def estimate(self, target: str) -> float | None:
         """Minutes one run of ``target``'s task and algorithm takes (else of its task); None if none has run."""
-        if self.key(target) is None:
+        key = self.key(target)
+        if key is None:
             return None
-        task, algorithm = self.key(target)
-        same = self.minutes.get((task, algorithm)) or [m for (t, _), ms in self.minutes.items() if t == task for m in ms]
+        same = self.minutes.get(key) or [m for (task, _), ms in self.minutes.items() if task == key[0] for m in ms]
         return sum(same) / len(same) if same else None
 
     def hours_left(self, pending: list[str], running: dict[str, float], workers: int) -> str:
