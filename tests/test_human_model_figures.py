@@ -91,6 +91,8 @@ def test_table3_fig12_and_fig16_compare_each_model_with_the_reference(tmp_path, 
     assert table.loc[("panel", "steer"), "rank_final"] == 1 and table.loc[("random", "steer"), "rank_final"] == 3
     page = (tmp_path / "table3.md").read_text()
     assert "| STEER | 1 (0.90; AUC rank 1) | 3 (0.20; AUC rank 3) |" in page
+    # the footnote names the RL core and the budget the runs recorded
+    assert "the scale's RL core (UTD 2, 2 critics, 256x256x256 MLPs;" in page and "Budget: lift 2000 env steps" in page
     # beside the paper: ours among its four (STEER w/o decay has no runs here) / the paper's
     assert "| STEER | 1 / 1 | - / 1 | - / 3 | - / 1 | 3 / 1 |" in page
     assert "| STEER w/o decay | - / 2 | - / 2 | - / 1 | - / 3 | - / 3 |" in page

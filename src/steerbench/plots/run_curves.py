@@ -60,11 +60,22 @@ def read_run_metrics(paths) -> pd.DataFrame:
                                    seed=int(match["seed"]), eval_episodes=evaluation_episodes(record, path),
                                    protocol=int(record.get("protocol", 1)) if record else float("nan"),
                                    pi_star_success=_pi_star_success(record),
+                                   rl_core=_rl_core(record), budget=(record.get("settings") or {}).get(
+                                       "runs", {}).get("total_steps") if record else None,
                                    label=(record.get("algorithm_style") or {}).get("label") if record else None,
                                    colour=(record.get("algorithm_style") or {}).get("colour") if record else None))
     if not frames:
         raise InputError("no runs' metrics.csv given")
     return pd.concat(frames, ignore_index=True)
+
+
+def _rl_core(record: dict) -> str | None:
+    """The SAC core a run's settings give (what every SAC-based learner of the run's scale uses)."""
+    sac = ((record or {}).get("settings") or {}).get("runs", {}).get("sac")
+    if not sac:
+        return None
+    widths = "x".join(str(w) for w in sac.get("hidden_dims", []))
+    return f"UTD {sac.get('utd_ratio')}, {sac.get('num_qs')} critics, {widths} MLPs"
 
 
 FALLBACK_COLOURS = ("#332288", "#88CCEE", "#44AA99", "#117733", "#DDCC77", "#882255", "#AA4499")  # Tol's muted
@@ -252,6 +263,14 @@ def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
     band = "95 % Student-t band of the mean (SE floored at the pooled episodes' binomial SE)"
     caption = (f"scale: {scale}; {seed_text} seed(s) per curve, mean with a {band}, {coverage}; "
                f"{source}; success of the policy alone on {episodes or 'seeded'} seeded evaluation episodes per point.")
+    cores = sorted(set(metrics["rl_core"].dropna())) if "rl_core" in metrics else []
+    if cores:
+        caption += (f" Every SAC-based learner uses the scale's RL core ({'; '.join(cores)}; the paper's Table 4: UTD 5; "
+                    f"table4 has every setting).")
+    budgets = metrics.dropna(subset=["budget"]).groupby("task")["budget"].max() if "budget" in metrics else []
+    if len(budgets):
+        caption += (" Budget: " + ", ".join(f"{task} {int(steps)}" for task, steps in budgets.items())
+                    + " env steps (the paper: about 40k).")
     protocols = set(metrics["protocol"].dropna().astype(int)) if "protocol" in metrics else set()
     if protocols and min(protocols) < RUN_PROTOCOL:
         caption += (f" Runs of protocol {min(protocols)} (before the faithful-comparison fixes: RLIF penalised the "
