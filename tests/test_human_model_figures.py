@@ -92,7 +92,8 @@ def test_table3_fig12_and_fig16_compare_each_model_with_the_reference(tmp_path, 
     page = (tmp_path / "table3.md").read_text()
     assert "| STEER | 1 (0.90; AUC rank 1) | 3 (0.20; AUC rank 3) |" in page
     # the footnote names the RL core and the budget the runs recorded
-    assert "the scale's RL core (UTD 2, 2 critics, 256x256x256 MLPs;" in page and "Budget: lift 2000 env steps" in page
+    assert "the scale's RL core (UTD 2, 2 critics, 256x256x256 MLPs; the paper's Table 4: UTD 5;" in page
+    assert "Budget: lift 2000 env steps; the paper's Table 4: 40k (simulation)." in page
     # beside the paper: ours among its four (STEER w/o decay has no runs here) / the paper's
     assert "| STEER | 1 / 1 | - / 1 | - / 3 | - / 1 | 3 / 1 |" in page
     assert "| STEER w/o decay | - / 2 | - / 2 | - / 1 | - / 3 | - / 3 |" in page
@@ -134,6 +135,14 @@ def test_table4_reads_the_runs_settings_beside_the_papers_values(tmp_path):
     assert ("interventions_to_offline", "can") not in table.index  # no HIL run on Can
     page = (tmp_path / "table4.md").read_text()
     assert "| core RL | discount | 0.99 | 0.99 | 0.99 |" in page and "git revision(s) abc1234" in page
+
+
+def test_the_papers_table4_is_read_by_key_and_a_missing_key_is_named():
+    from steerbench.plots.paper_table4 import paper_value
+
+    assert paper_value("settings.runs.sac.utd_ratio") == "5"
+    with pytest.raises(KeyError, match="no row for 'settings.runs.sac.nope'"):
+        paper_value("settings.runs.sac.nope")
 
 
 def test_table4_refuses_files_that_are_not_a_runs_record(tmp_path):

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
@@ -23,38 +22,11 @@ import pandas as pd
 from ..errors import InputError
 from ..fileio import atomic_write_text
 from .common import markdown_page
+from .paper_table4 import PAPER_TABLE4
 from .run_curves import TASK_ORDER, algorithm_labels
 
 RUN_RECORD_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/run\.json$")
 
-
-@dataclass(frozen=True)
-class PaperRow:
-    section: str
-    parameter: str
-    key: str  # dotted path into run.json
-    paper: str  # the paper's Table 4 value, as printed there
-    algorithm: str | None = None  # read from this algorithm's runs only
-
-
-# The paper's Table 4 (Appendix B.2.5), in its order.  "MLP with Gaussian head" and "Adam" are not settings here
-# (the only architecture and optimiser the code has); its "BC decay type: per-timestep exponential" is steer.py's.
-PAPER_TABLE4 = (
-    PaperRow("core RL", "hidden layers", "settings.runs.sac.hidden_dims", "3 layers of width 256"),
-    PaperRow("core RL", "actor learning rate", "settings.runs.sac.actor_lr", "3e-4"),
-    PaperRow("core RL", "critic learning rate", "settings.runs.sac.critic_lr", "3e-4"),
-    PaperRow("core RL", "discount", "settings.runs.sac.discount", "0.99"),
-    PaperRow("core RL", "soft update (tau)", "settings.runs.sac.tau", "0.005"),
-    PaperRow("core RL", "UTD ratio", "settings.runs.sac.utd_ratio", "5"),
-    PaperRow("core RL", "batch size", "settings.runs.sac.batch_size", "256"),
-    PaperRow("core RL", "replay buffer size", "settings.runs.replay_capacity", "1e6"),
-    PaperRow("STEER", "BC weight (initial lambda_0)", "settings.algorithm.lambda_0", "1.0", "steer"),
-    PaperRow("STEER", "BC decay rate (epsilon)", "settings.algorithm.decay", "5e-4 (lift), 1e-4 (can)", "steer"),
-    PaperRow("intervention model", "stagnation window (k)", "human_model.gate.k", "9"),
-    PaperRow("intervention model", "stagnation threshold (delta)", "human_model.gate.delta", "-0.158"),
-    PaperRow("intervention model", "true positive rate (alpha)", "human_model.gate.alpha", "0.599"),
-    PaperRow("budget", "environment steps per run", "settings.runs.total_steps", "40k (simulation)"),
-)
 
 # The other recorded settings, section by section: (section, prefix in run.json, per algorithm?)
 OTHER_SECTIONS = (

@@ -22,6 +22,7 @@ from ..analysis.statistics import band_coverage, mean_interval
 from ..errors import InputError
 from ..provenance import RUN_PROTOCOL
 from .common import finish_figure, save_figure, shared_legend
+from .paper_table4 import paper_value
 
 RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
@@ -265,12 +266,13 @@ def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
                f"{source}; success of the policy alone on {episodes or 'seeded'} seeded evaluation episodes per point.")
     cores = sorted(set(metrics["rl_core"].dropna())) if "rl_core" in metrics else []
     if cores:
-        caption += (f" Every SAC-based learner uses the scale's RL core ({'; '.join(cores)}; the paper's Table 4: UTD 5; "
+        caption += (f" Every SAC-based learner uses the scale's RL core ({'; '.join(cores)}; the paper's Table 4: UTD "
+                    f"{paper_value('settings.runs.sac.utd_ratio')}; "
                     f"table4 has every setting).")
     budgets = metrics.dropna(subset=["budget"]).groupby("task")["budget"].max() if "budget" in metrics else []
     if len(budgets):
         caption += (" Budget: " + ", ".join(f"{task} {int(steps)}" for task, steps in budgets.items())
-                    + " env steps (the paper: about 40k).")
+                    + f" env steps; the paper's Table 4: {paper_value('settings.runs.total_steps')}.")
     protocols = set(metrics["protocol"].dropna().astype(int)) if "protocol" in metrics else set()
     if protocols and min(protocols) < RUN_PROTOCOL:
         caption += (f" Runs of protocol {min(protocols)} (before the faithful-comparison fixes: RLIF penalised the "
