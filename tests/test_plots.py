@@ -209,3 +209,50 @@ def test_a_task_without_an_expert_says_so_in_its_panel_and_the_footnote(tmp_path
                           missing=missing, no_expert=("square",))
     square = [ax for ax in fig.axes if ax.get_title() == "Square"][0]
     assert square.texts[0].get_text().startswith("no square expert yet")
+
+
+def test_fig4_shows_can_and_square_and_names_a_stand_in():
+    from steerbench.plots.human_analyses import fig4_panels
+
+    def signals(*tasks):
+        return pd.DataFrame({"task": list(tasks)})
+
+    assert fig4_panels(signals("lift", "can", "square")) == (["can", "square"], "")
+    assert fig4_panels(signals("lift", "can")) == (
+        ["can", "lift"], "the paper shows can and square; square has no signals here, so lift stands in")
+    assert fig4_panels(signals("lift")) == (
+        ["lift"], "the paper shows can and square; can and square have no signals here, so lift stands in")
+    assert fig4_panels(signals("can")) == (["can"], "the paper shows can and square; square has no signals here")
+
+
+def footnote_clears_every_axis(fig) -> bool:
+    """The footnote (the figure's last text) lies wholly below every visible axis, its tick and axis labels included."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    note = fig.texts[-1].get_window_extent(renderer)
+    return all(note.y1 <= ax.get_tightbbox(renderer).y0 + 0.5 for ax in fig.axes if ax.axison)
+
+
+def test_the_footnote_of_figs_2_and_4_and_the_expert_curves_never_overlaps_an_axis_label(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from steerbench.plots.human_analyses import plot_fig2, plot_fig4
+
+    drawn = []
+    monkeypatch.setattr(plt, "close", lambda fig=None: drawn.append(fig))
+    rows = []
+    for task in ("lift", "can"):
+        for episode in range(3):
+            for t in range(40):
+                rows.append({"task": task, "participant": "P1", "episode": episode, "t": t, "v_star": 0.1 + t / 50,
+                             "discount": 0.99,
+                             "intervening": 10 <= t < 15, "episode_success": episode != 2, "learner_step": 100 * episode,
+                             "source": "synthetic panel"})
+    long_experts = "; ".join(f"{task}: results/lite/experts/{task} (pi* step 15011, 100% on test seeds)"
+                             for task in ("lift", "can"))  # a footnote of three lines, as the shipped Fig. 4's
+    plot_fig4(pd.DataFrame(rows), tmp_path / "fig4", "test", long_experts)
+    plot_fig2(pd.DataFrame(rows), tmp_path / "fig2", "test", long_experts)
+    table = pd.DataFrame({"task": ["lift"] * 2, "step": [0, 10], "success_rate": [0.0, 0.5]})
+    plot_expert_curves(table, tmp_path / "curves", scale="test")
+    assert len(drawn) == 3 and all(footnote_clears_every_axis(fig) for fig in drawn)
+    assert "square has no signals here, so lift stands in" in drawn[0].texts[-1].get_text().replace("\n", " ")

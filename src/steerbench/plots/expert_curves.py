@@ -86,6 +86,6 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
                 cal.set_ylabel("Q(s,pi(s)) - observed return")
         axes[-1][column].set_xlabel("env steps")
     fig.suptitle("RLPD experts (shaded: the 50-70 % band for pi_h)", fontsize=9)
+    fig.tight_layout()  # before the footnote, which then grows the figure below the laid-out axes
     footnote(fig, f"scale: {scale}; data: RLPD training from scripted demonstrations")
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
     return save_figure(fig, out_stem)

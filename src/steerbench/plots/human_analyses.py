@@ -52,9 +52,9 @@ def plot_fig2(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: 
     ax.set_xlabel(r"progress $\frac{1}{k}\log_\gamma(V^*(s_t)/V^*(s_{t+k}))$ over a takeover (higher is better)")
     ax.set_ylabel("takeover segments")
     outside = len(segments) - len(shown)
+    fig.tight_layout()  # before the footnote, which then grows the figure below the laid-out axes
     footnote(fig, f"scale: {scale}; data: {provenance(signals)}; V* from {experts}"
              + (f"; {outside} segments outside the axis" if outside else ""))
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return save_figure(fig, out_stem)
 
 
@@ -74,11 +74,21 @@ def example_episodes(signals: pd.DataFrame, task: str, count: int) -> list[tuple
     return chosen + failures[: count - len(chosen)]
 
 
-def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str, examples: int = 3) -> list[Path]:
+def fig4_panels(signals: pd.DataFrame) -> tuple[list[str], str]:
+    """Fig. 4's tasks, Can and Square as in the paper, another task with signals standing in for a missing one;
+    and a sentence naming the substitution ("" when there is none)."""
     available = [t for t in TASK_ORDER if t in set(signals["task"])]
-    # Can and Square as in the paper; where one is missing, another task that has data.
     tasks = [t for t in FIG4_PREFERRED if t in available]
-    tasks += [t for t in available if t not in tasks][: max(0, len(FIG4_PREFERRED) - len(tasks))]
+    stand_in = [t for t in available if t not in tasks][: max(0, len(FIG4_PREFERRED) - len(tasks))]
+    absent = [t for t in FIG4_PREFERRED if t not in tasks]
+    if not absent:
+        return tasks, ""
+    return tasks + stand_in, (f"the paper shows {' and '.join(FIG4_PREFERRED)}; {' and '.join(absent)} "
+                              f"{'has' if len(absent) == 1 else 'have'} no signals here" + (f", so {' and '.join(stand_in)} stands in" if stand_in else ""))
+
+
+def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str, examples: int = 3) -> list[Path]:
+    tasks, substitution = fig4_panels(signals)
     fig, axes = plt.subplots(examples, len(tasks), figsize=(4.2 * len(tasks), 1.8 * examples), squeeze=False, sharey=True)
     for column, task in enumerate(tasks):
         episodes = example_episodes(signals, task, examples)
@@ -102,8 +112,9 @@ def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: 
             if row == examples - 1:
                 ax.set_xlabel("t (steps)")
     fig.suptitle("V* along episodes; red lines: takeover onsets, shaded: takeovers", fontsize=9)
-    footnote(fig, f"scale: {scale}; data: {provenance(signals)}; V* from {experts}")
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.tight_layout()  # before the footnote, which then grows the figure below the laid-out axes
+    footnote(fig, f"scale: {scale}; data: {provenance(signals)}; V* from {experts}"
+             + (f"; {substitution}" if substitution else ""))
     return save_figure(fig, out_stem)
 
 
@@ -127,7 +138,10 @@ def _render(plot, target, sources, out_stem: Path, scale: str) -> list[Path]:
 
 
 def _numbers(name: str, signals: pd.DataFrame) -> str:
-    """The numbers behind a signals figure, as Markdown (Fig. 2: progress per task)."""
+    """The numbers behind a signals figure, as Markdown (Fig. 2: progress per task; Fig. 4: its panels)."""
+    if name == "fig4":
+        tasks, substitution = fig4_panels(signals)
+        return f"Panels: {', '.join(tasks)}" + (f" ({substitution})" if substitution else "") + ".\n\n"
     if name != "fig2":
         return ""
     segments = segment_progress(signals)

@@ -91,7 +91,7 @@ _TARGETS = (
     Target("fig2", "figure", "signals", "plots.human_analyses:render_fig2", "Progress over takeovers (Fig. 2)",
            "the distribution of progress toward the goal made during each takeover, under V*"),
     Target("fig4", "figure", "signals", "plots.human_analyses:render_fig4", "V* along episodes (Fig. 4)",
-           "V*(s_t) along example episodes of Can and Square, takeovers shaded"),
+           "V*(s_t) along example episodes (the paper: Can and Square), takeovers shaded"),
     Target("fig5", "figure", "runs", "plots.run_curves:render_run_curves",
            "Success rate against environment steps, simulated humans (Fig. 5)",
            "success of the policy alone against env steps, STEER against the four baselines",
