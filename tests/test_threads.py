@@ -34,6 +34,16 @@ def test_two_jobs_claim_different_cores(tmp_path, restore_affinity):
     assert os.environ["OMP_NUM_THREADS"] == "1"
 
 
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to share out")
+def test_a_job_started_on_one_core_claims_it_so_the_next_job_goes_elsewhere(tmp_path, restore_affinity):
+    every = set(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {min(every)})  # as under ``taskset -c <core>``
+    assert threads.pin_threads(1, lock_dir=tmp_path) == [min(every)]
+    os.sched_setaffinity(0, every)  # the next job starts with every core allowed
+    second = threads.pin_threads(1, lock_dir=tmp_path)
+    assert len(second) == 1 and second != [min(every)]
+
+
 def test_asking_for_every_core_pins_nothing(tmp_path, restore_affinity):
     allowed = sorted(os.sched_getaffinity(0))
     assert threads.pin_threads(len(allowed) + 3, lock_dir=tmp_path) == allowed

@@ -9,7 +9,9 @@ claims that many cores no other steerbench job on this machine has claimed (an
 advisory ``flock`` per core under the system's temporary folder, released when
 the process ends, also when it is killed) and restricts itself to them.  If
 fewer are free, it takes the least loaded ones among what it may use, and says
-so.  The BLAS and OpenMP pools are sized through their usual variables.
+so.  A job that may use no more cores than it asks for (started under
+``taskset``, or asking for every core) keeps them and claims them too, so that
+later jobs avoid them.  The BLAS and OpenMP pools are sized through their usual variables.
 """
 
 from __future__ import annotations
@@ -32,23 +34,33 @@ def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
     allowed = sorted(os.sched_getaffinity(0))
     for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[name] = str(threads)
-    if threads >= len(allowed):
-        return allowed
     lock_dir.mkdir(parents=True, exist_ok=True)
+    if threads >= len(allowed):
+        # Every allowed core is this job's (it asked for all of them, or was started under ``taskset``): it
+        # keeps them, and claims those still free, so that a job started later goes to another core.
+        for core in allowed:
+            _claim(lock_dir, core)
+        return allowed
     claimed = []
     for core in allowed:
         if len(claimed) == threads:
             break
-        handle = open(lock_dir / f"core{core}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            continue
-        _held.append(handle)
-        claimed.append(core)
+        if _claim(lock_dir, core):
+            claimed.append(core)
     if len(claimed) < threads:  # every core is claimed: share, starting from the first allowed
         claimed += [core for core in allowed if core not in claimed][: threads - len(claimed)]
         print(f"[threads] fewer than {threads} free cores; sharing cores {sorted(claimed)}", flush=True)
     os.sched_setaffinity(0, claimed)
     return sorted(claimed)
+
+
+def _claim(lock_dir: Path, core: int) -> bool:
+    """Take ``core``'s advisory lock for as long as this process lives; False if another job holds it."""
+    handle = open(lock_dir / f"core{core}.lock", "w")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.close()
+        return False
+    _held.append(handle)
+    return True
