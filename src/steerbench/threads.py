@@ -8,8 +8,7 @@ sizes its pool from the process's CPU affinity when the backend starts).  It
 claims that many cores no other steerbench job on this machine has claimed (an
 advisory ``flock`` per core under the system's temporary folder, released when
 the process ends, also when it is killed) and restricts itself to them.  If
-fewer are free, it takes the least loaded ones among what it may use, and says
-so.  A job that may use no more cores than it asks for (started under
+fewer are free, it shares, taking the first cores it may use, and says so.  A job that may use no more cores than it asks for (started under
 ``taskset``, or asking for every core) keeps them and claims them too, so that
 later jobs avoid them.  The BLAS and OpenMP pools are sized through their usual variables.
 """
