@@ -190,3 +190,33 @@ def test_actor_width_is_its_own_when_given_and_the_critics_keep_hidden_dims():
     assert all(jax.tree_util.tree_leaves(same_critic))
     with pytest.raises(ValueError, match="sac.actor_hidden_dims"):
         SACConfig(actor_hidden_dims=(64, 0))
+
+
+def test_the_spread_term_fits_only_the_log_std_and_is_smallest_at_the_demos_spread():
+    from steerbench.agents.losses import spread_nll
+
+    rng = np.random.default_rng(0)
+    means = jnp.asarray(rng.normal(scale=0.3, size=(2000, 2)), jnp.float32)
+    demo_actions = jnp.tanh(means + 0.05 * rng.standard_normal(means.shape))  # the demos: 0.05 around the mean
+    grad_means, grad_log_stds = jax.grad(spread_nll, argnums=(0, 1))(means, jnp.full_like(means, -1.0), demo_actions)
+    assert float(jnp.abs(grad_means).max()) == 0.0 and float(jnp.abs(grad_log_stds).max()) > 0
+    grid = np.linspace(-5.0, 0.0, 101)
+    losses = [float(spread_nll(means, jnp.full_like(means, g), demo_actions)) for g in grid]
+    assert np.exp(grid[int(np.argmin(losses))]) == pytest.approx(0.05, rel=0.1)
+
+
+def test_bc_spread_adds_exactly_the_weighted_spread_term_to_the_actor_loss():
+    from steerbench.agents.losses import spread_nll
+
+    agent, batch = tiny_agent_and_batch()
+    config = agent.config
+    plain = agent.replace(config=SACConfig(**{**config.__dict__, "bc_weight": 2.0}))
+    spread = agent.replace(config=SACConfig(**{**config.__dict__, "bc_weight": 2.0, "bc_spread": True}))
+    _, plain_info = plain.update(batch)
+    _, spread_info = spread.update(batch)
+    last = slice((config.utd_ratio - 1) * config.batch_size, None)  # the actor steps on the last minibatch
+    demo = slice(config.batch_size // 2, None)  # and its demo half
+    means, log_stds = agent.actor.apply_fn({"params": agent.actor.params}, batch["observations"][last])
+    expected = 2.0 * float(spread_nll(means[demo], log_stds[demo], batch["actions"][last][demo]))
+    assert float(spread_info["actor_loss"]) - float(plain_info["actor_loss"]) == pytest.approx(expected, rel=1e-4)
+    assert abs(expected) > 1e-3

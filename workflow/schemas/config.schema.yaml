@@ -139,6 +139,7 @@ $defs:
       backup_entropy: {type: boolean}
       bc_weight: {type: number, minimum: 0}
       bc_decay_steps: {type: integer, minimum: 0}
+      bc_spread: {type: boolean}
       target_clip:
         description: "[low, high] range of the TD targets, or null for none"
         oneOf:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
+
+from .distributions import tanh_gaussian_log_prob
 
 
 def td_target(rewards, masks, next_qs, next_log_probs, temperature, discount, backup_entropy, clip=None):
@@ -39,6 +42,14 @@ def actor_loss(log_probs, qs, temperature):
 def bc_loss(policy_actions, demo_actions):
     """Mean squared error between the policy's deterministic actions and the demos' (clipped to [-1, 1])."""
     return jnp.mean((policy_actions - jnp.clip(demo_actions, -1.0, 1.0)) ** 2)
+
+
+def spread_nll(means, log_stds, demo_actions):
+    """Negative log-likelihood of the demo actions per action dimension, with the policy's mean held fixed.
+
+    Its gradient reaches the log-std only: it fits the policy's spread to the demos' spread around the mean.
+    """
+    return -jnp.mean(tanh_gaussian_log_prob(jax.lax.stop_gradient(means), log_stds, demo_actions)) / means.shape[-1]
 
 
 def bc_weight_at(step, weight: float, decay_steps: int):

@@ -26,8 +26,8 @@ import optax
 from flax import struct
 from flax.training.train_state import TrainState
 
-from .distributions import sample_tanh_gaussian, tanh_gaussian_log_prob
-from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, td_target, temperature_loss
+from .distributions import sample_tanh_gaussian
+from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, spread_nll, td_target, temperature_loss
 from .networks import CriticEnsemble, TanhGaussianActor, Temperature
 from .policy import TanhGaussianPolicy
 
@@ -62,6 +62,12 @@ class SACConfig:
     # (warm-start BC steps included; bc_decay_steps 0: constant).  0 is RLPD (no such term).
     bc_weight: float = 0.0
     bc_decay_steps: int = 0
+    # With that term, also fit the log-std on the demo half to the demos' spread around the policy's mean (the
+    # warm start's likelihood with the mean held fixed, at the same weight w_n / |A|).  Without it nothing ties
+    # the exploration noise to the demos: on Square the fresh Adam state turned the small entropy gradient into
+    # a pre-tanh std of 0.4-1.3, and the sampled policy failed every episode the deterministic one half won
+    # (docs/expert_recipes.md, R3).
+    bc_spread: bool = False
 
     def __post_init__(self) -> None:
         if self.target_clip is not None and (
@@ -216,6 +222,8 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
             loss = actor_loss(log_probs, qs, temperature)
             if config.bc_weight > 0:
                 loss = loss + bc_weight * bc_loss(jnp.tanh(means[demo_rows]), batch["actions"][demo_rows])
+            if config.bc_weight > 0 and config.bc_spread:
+                loss = loss + bc_weight * spread_nll(means[demo_rows], log_stds[demo_rows], batch["actions"][demo_rows])
             extra_info = {}
             if extra is not None:
                 term, extra_info = self.extra_actor_loss(params, extra)
@@ -253,12 +261,12 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         def loss_fn(params):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
             squared_error = bc_loss(jnp.tanh(means), batch["actions"])
-            spread_nll = -jnp.mean(tanh_gaussian_log_prob(jax.lax.stop_gradient(means), log_stds, batch["actions"]))
-            return squared_error + spread_nll / means.shape[-1], (squared_error, spread_nll)
+            spread = spread_nll(means, log_stds, batch["actions"])
+            return squared_error + spread, (squared_error, spread * means.shape[-1])
 
-        (loss, (squared_error, spread_nll)), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
+        (loss, (squared_error, spread)), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
         actor = self.actor.apply_gradients(grads=grads)
-        info = {"bc_loss": loss, "bc_squared_error": squared_error, "bc_spread_nll": spread_nll}
+        info = {"bc_loss": loss, "bc_squared_error": squared_error, "bc_spread_nll": spread}
         return self.replace(actor=actor), info
 
     def with_actor_optimizer(self, tx: optax.GradientTransformation) -> "SACAgent":
