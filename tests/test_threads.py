@@ -53,3 +53,20 @@ def test_asking_for_every_core_pins_nothing(tmp_path, restore_affinity):
 def test_zero_threads_is_refused(tmp_path):
     with pytest.raises(ValueError, match="--threads: expected a positive integer"):
         threads.pin_threads(0, lock_dir=tmp_path)
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to share out")
+def test_with_every_core_claimed_a_job_shares_the_least_busy(tmp_path, restore_affinity, monkeypatch):
+    every = sorted(os.sched_getaffinity(0))
+    for core in every:  # every core held by another job (a second lock on the same file fails, in-process too)
+        assert threads._claim(tmp_path, core)
+    monkeypatch.setattr(threads, "core_busy", lambda cores, interval=0.2: {c: (0.1 if c == every[-1] else 0.9) for c in cores})
+    os.sched_setaffinity(0, set(every))
+    assert threads.pin_threads(1, lock_dir=tmp_path) == [every[-1]]
+
+
+def test_core_busy_reads_a_share_per_core():
+    allowed = sorted(os.sched_getaffinity(0))
+    busy = threads.core_busy(allowed, interval=0.05)
+    assert sorted(busy) == (allowed if os.path.exists("/proc/stat") else [])
+    assert all(0.0 <= b <= 1.0 for b in busy.values())

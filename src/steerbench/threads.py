@@ -8,7 +8,8 @@ sizes its pool from the process's CPU affinity when the backend starts).  It
 claims that many cores no other steerbench job on this machine has claimed (an
 advisory ``flock`` per core under the system's temporary folder, released when
 the process ends, also when it is killed) and restricts itself to them.  If
-fewer are free, it shares, taking the first cores it may use, and says so.  A job that may use no more cores than it asks for (started under
+fewer are free, it shares the least busy of the cores it may use (measured over
+a fifth of a second), and says so.  A job that may use no more cores than it asks for (started under
 ``taskset``, or asking for every core) keeps them and claims them too, so that
 later jobs avoid them.  The BLAS and OpenMP pools are sized through their usual variables.
 """
@@ -18,6 +19,7 @@ from __future__ import annotations
 import fcntl
 import os
 import tempfile
+import time
 from pathlib import Path
 
 from .errors import InputError
@@ -47,8 +49,10 @@ def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
         if _claim(lock_dir, core):
             claimed.append(core)
     if len(claimed) < threads:  # every core is claimed: share, starting from the first allowed
-        claimed += [core for core in allowed if core not in claimed][: threads - len(claimed)]
-        print(f"[threads] fewer than {threads} free cores; sharing cores {sorted(claimed)}", flush=True)
+        others = [core for core in allowed if core not in claimed]
+        busy = core_busy(others)
+        claimed += sorted(others, key=lambda core: (busy.get(core, 0.0), core))[: threads - len(claimed)]
+        print(f"[threads] fewer than {threads} free cores; sharing the least busy, {sorted(claimed)}", flush=True)
     os.sched_setaffinity(0, claimed)
     return sorted(claimed)
 
@@ -63,3 +67,29 @@ def _claim(lock_dir: Path, core: int) -> bool:
         return False
     _held.append(handle)
     return True
+
+
+def core_busy(cores: list[int], interval: float = 0.2) -> dict[int, float]:
+    """The share of ``interval`` each core spent busy (from /proc/stat); {} where that cannot be read."""
+
+    def sample() -> dict[int, tuple[int, int]]:
+        times = {}
+        with open("/proc/stat") as stat:
+            for line in stat:
+                name, *fields = line.split()
+                if name.startswith("cpu") and name[3:].isdigit() and int(name[3:]) in cores:
+                    ticks = [int(f) for f in fields[:8]]
+                    times[int(name[3:])] = (sum(ticks), ticks[3] + ticks[4])  # total, idle + iowait
+        return times
+
+    try:
+        before = sample()
+        time.sleep(interval)
+        after = sample()
+    except OSError:
+        return {}
+    busy = {}
+    for core, (total, idle) in after.items():
+        elapsed = total - before[core][0]
+        busy[core] = 1.0 - (idle - before[core][1]) / elapsed if elapsed > 0 else 0.0
+    return busy
