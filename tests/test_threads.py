@@ -8,6 +8,13 @@ from steerbench import threads
 
 
 @pytest.fixture
+def two_cores():
+    """Skip unless this process may use two cores now (checked when the test runs, not when it is collected)."""
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("needs two cores to share out")
+
+
+@pytest.fixture
 def restore_affinity():
     before = os.sched_getaffinity(0)
     env = {name: os.environ.get(name) for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
@@ -24,8 +31,7 @@ def restore_affinity():
             os.environ[name] = value
 
 
-@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to share out")
-def test_two_jobs_claim_different_cores(tmp_path, restore_affinity):
+def test_two_jobs_claim_different_cores(two_cores, tmp_path, restore_affinity):
     first = threads.pin_threads(1, lock_dir=tmp_path)
     assert os.sched_getaffinity(0) == set(first) and len(first) == 1
     os.sched_setaffinity(0, set(range(os.cpu_count())))  # the second job starts with every core allowed
@@ -34,8 +40,7 @@ def test_two_jobs_claim_different_cores(tmp_path, restore_affinity):
     assert os.environ["OMP_NUM_THREADS"] == "1"
 
 
-@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to share out")
-def test_a_job_started_on_one_core_claims_it_so_the_next_job_goes_elsewhere(tmp_path, restore_affinity):
+def test_a_job_started_on_one_core_claims_it_so_the_next_job_goes_elsewhere(two_cores, tmp_path, restore_affinity):
     every = set(os.sched_getaffinity(0))
     os.sched_setaffinity(0, {min(every)})  # as under ``taskset -c <core>``
     assert threads.pin_threads(1, lock_dir=tmp_path) == [min(every)]
@@ -55,8 +60,7 @@ def test_zero_threads_is_refused(tmp_path):
         threads.pin_threads(0, lock_dir=tmp_path)
 
 
-@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores to share out")
-def test_with_every_core_claimed_a_job_shares_the_least_busy(tmp_path, restore_affinity, monkeypatch):
+def test_with_every_core_claimed_a_job_shares_the_least_busy(two_cores, tmp_path, restore_affinity, monkeypatch):
     every = sorted(os.sched_getaffinity(0))
     for core in every:  # every core held by another job (a second lock on the same file fails, in-process too)
         assert threads._claim(tmp_path, core)
