@@ -220,3 +220,13 @@ def test_bc_spread_adds_exactly_the_weighted_spread_term_to_the_actor_loss():
     expected = 2.0 * float(spread_nll(means[demo], log_stds[demo], batch["actions"][last][demo]))
     assert float(spread_info["actor_loss"]) - float(plain_info["actor_loss"]) == pytest.approx(expected, rel=1e-4)
     assert abs(expected) > 1e-3
+
+
+def test_the_log_std_cap_bounds_the_policys_noise_and_must_lie_in_rlpds_range():
+    config = SACConfig(hidden_dims=(16, 16), batch_size=4, num_qs=2, log_std_max=-2.0)
+    agent = SACAgent.create(seed=0, obs_dim=3, action_dim=2, config=config)
+    params = jax.tree_util.tree_map(lambda x: x + 5.0, agent.actor.params)  # a head that asks for a huge std
+    _, log_stds = agent.actor.apply_fn({"params": params}, np.ones((8, 3), np.float32))
+    assert float(log_stds.max()) == -2.0
+    with pytest.raises(ValueError, match=r"sac.log_std_max: expected a number in \(-20.0, 2.0\], got 3.0"):
+        SACConfig(log_std_max=3.0)

@@ -140,6 +140,7 @@ $defs:
       bc_weight: {type: number, minimum: 0}
       bc_decay_steps: {type: integer, minimum: 0}
       bc_spread: {type: boolean}
+      log_std_max: {type: number, exclusiveMinimum: -20, maximum: 2}
       target_clip:
         description: "[low, high] range of the TD targets, or null for none"
         oneOf:

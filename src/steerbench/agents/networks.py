@@ -65,13 +65,14 @@ class CriticEnsemble(nn.Module):
 class TanhGaussianActor(nn.Module):
     hidden_dims: Sequence[int]
     action_dim: int
+    log_std_max: float = LOG_STD_MAX  # a lower cap bounds the exploration noise (sac.log_std_max)
 
     @nn.compact
     def __call__(self, observations):
         x = MLP(self.hidden_dims)(observations)
         means = nn.Dense(self.action_dim, kernel_init=nn.initializers.xavier_uniform())(x)
         log_stds = nn.Dense(self.action_dim, kernel_init=nn.initializers.xavier_uniform())(x)
-        return means, jnp.clip(log_stds, LOG_STD_MIN, LOG_STD_MAX)
+        return means, jnp.clip(log_stds, LOG_STD_MIN, self.log_std_max)
 
 
 class Temperature(nn.Module):

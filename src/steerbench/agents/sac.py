@@ -28,7 +28,7 @@ from flax.training.train_state import TrainState
 
 from .distributions import sample_tanh_gaussian
 from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, spread_nll, td_target, temperature_loss
-from .networks import CriticEnsemble, TanhGaussianActor, Temperature
+from .networks import LOG_STD_MAX, LOG_STD_MIN, CriticEnsemble, TanhGaussianActor, Temperature
 from .policy import TanhGaussianPolicy
 
 
@@ -68,6 +68,9 @@ class SACConfig:
     # a pre-tanh std of 0.4-1.3, and the sampled policy failed every episode the deterministic one half won
     # (docs/expert_recipes.md, R3).
     bc_spread: bool = False
+    # The cap of the policy's pre-tanh log-std (RLPD's: 2).  A lower one bounds the exploration noise on every
+    # state, the policy's own included, where nothing else ties it to the demos (docs/expert_recipes.md, R5).
+    log_std_max: float = LOG_STD_MAX
 
     def __post_init__(self) -> None:
         if self.target_clip is not None and (
@@ -76,6 +79,8 @@ class SACConfig:
             raise ValueError(f"sac.target_clip: expected [low, high] with low < high, or null; got {list(self.target_clip)}")
         if self.bc_weight < 0 or self.bc_decay_steps < 0:
             raise ValueError("sac.bc_weight and sac.bc_decay_steps must be non-negative")
+        if not LOG_STD_MIN < self.log_std_max <= LOG_STD_MAX:
+            raise ValueError(f"sac.log_std_max: expected a number in ({LOG_STD_MIN}, {LOG_STD_MAX}], got {self.log_std_max}")
         if not 1 <= self.num_min_qs <= self.num_qs:
             raise ValueError(f"sac.num_min_qs: expected 1..num_qs ({self.num_qs}), got {self.num_min_qs}")
         if self.utd_ratio < 1 or self.batch_size < 2:
@@ -112,7 +117,7 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         rng, actor_key, critic_key, temp_key = jax.random.split(rng, 4)
         observations = jnp.zeros((1, obs_dim))
         actions = jnp.zeros((1, action_dim))
-        actor_def = TanhGaussianActor(config.actor_widths, action_dim)
+        actor_def = TanhGaussianActor(config.actor_widths, action_dim, config.log_std_max)
         critic_def = CriticEnsemble(config.hidden_dims, config.critic_layer_norm, config.num_qs)
         temp_def = Temperature(config.init_temperature)
         actor = TrainState.create(
