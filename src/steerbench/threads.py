@@ -8,10 +8,11 @@ sizes its pool from the process's CPU affinity when the backend starts).  It
 claims that many cores no other steerbench job on this machine has claimed (an
 advisory ``flock`` per core under the system's temporary folder, released when
 the process ends, also when it is killed) and restricts itself to them.  If
-fewer are free, it shares the least busy of the cores it may use (measured over
-a fifth of a second), and says so.  A job that may use no more cores than it asks for (started under
-``taskset``, or asking for every core) keeps them and claims them too, so that
-later jobs avoid them.  The BLAS and OpenMP pools are sized through their usual variables.
+fewer are free, it shares the least busy of the cores it may use (measured
+over a fifth of a second), and says so.  A job that may use no more cores than
+it asks for (started under ``taskset``, or asking for every core) keeps them
+and claims them too, so that later jobs avoid them.  The BLAS and OpenMP pools
+are sized through their usual variables.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
             break
         if _claim(lock_dir, core):
             claimed.append(core)
-    if len(claimed) < threads:  # every core is claimed: share, starting from the first allowed
+    if len(claimed) < threads:  # every core is claimed: share the least busy
         others = [core for core in allowed if core not in claimed]
         busy = core_busy(others)
         claimed += sorted(others, key=lambda core: (busy.get(core, 0.0), core))[: threads - len(claimed)]
