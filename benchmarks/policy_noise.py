@@ -26,8 +26,7 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
-from steerbench.cli import TASK_BLOCKS  # noqa: E402
-from steerbench.config import env_block_for_task, load_config_file, resolve_scale  # noqa: E402
+from steerbench.config import env_block_for_task, expert_block_for_task, load_config_file, resolve_scale  # noqa: E402
 from steerbench.envs.tasks import ManipulationEnv  # noqa: E402
 from steerbench.experts.bundle import CheckpointLoader  # noqa: E402
 from steerbench.experts.train import expert_job_from_settings  # noqa: E402
@@ -64,7 +63,7 @@ def main() -> None:
     pin_threads(1)
     resolved = resolve_scale(load_config_file(args.config), args.scale)
     job = expert_job_from_settings({"env": env_block_for_task(resolved, args.task),
-                                    "experts": TASK_BLOCKS["experts"](resolved, args.task)})
+                                    "experts": expert_block_for_task(resolved, args.task)})
     expert_dir = args.expert_dir or f"results/{args.scale}/experts/{args.task}"
     agent = CheckpointLoader(expert_dir, job.env, job.experts)(f"checkpoints/step_{args.step}.msgpack")
     apply = jax.jit(lambda obs: agent.actor.apply_fn({"params": agent.actor.params}, obs))

@@ -79,12 +79,15 @@ def fig4_panels(signals: pd.DataFrame) -> tuple[list[str], str]:
     and a sentence naming the substitution ("" when there is none)."""
     available = [t for t in TASK_ORDER if t in set(signals["task"])]
     tasks = [t for t in FIG4_PREFERRED if t in available]
-    stand_in = [t for t in available if t not in tasks][: max(0, len(FIG4_PREFERRED) - len(tasks))]
     absent = [t for t in FIG4_PREFERRED if t not in tasks]
+    stand_in = [t for t in available if t not in tasks][: len(absent)]
     if not absent:
         return tasks, ""
-    return tasks + stand_in, (f"the paper shows {' and '.join(FIG4_PREFERRED)}; {' and '.join(absent)} "
-                              f"{'has' if len(absent) == 1 else 'have'} no signals here" + (f", so {' and '.join(stand_in)} stands in" if stand_in else ""))
+    note = (f"the paper shows {' and '.join(FIG4_PREFERRED)}; {' and '.join(absent)} "
+            f"{'has' if len(absent) == 1 else 'have'} no signals here")
+    if stand_in:
+        note += f", so {' and '.join(stand_in)} stands in"
+    return tasks + stand_in, note
 
 
 def plot_fig4(signals: pd.DataFrame, out_stem: str | Path, scale: str, experts: str, examples: int = 3) -> list[Path]:

@@ -61,8 +61,7 @@ def read_run_metrics(paths) -> pd.DataFrame:
                                    seed=int(match["seed"]), eval_episodes=evaluation_episodes(record, path),
                                    protocol=int(record.get("protocol", 1)) if record else float("nan"),
                                    pi_star_success=_pi_star_success(record),
-                                   rl_core=_rl_core(record), budget=(record.get("settings") or {}).get(
-                                       "runs", {}).get("total_steps") if record else None,
+                                   rl_core=_rl_core(record), budget=_run_protocol(record).get("total_steps"),
                                    label=(record.get("algorithm_style") or {}).get("label") if record else None,
                                    colour=(record.get("algorithm_style") or {}).get("colour") if record else None))
     if not frames:
@@ -70,9 +69,14 @@ def read_run_metrics(paths) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def _rl_core(record: dict) -> str | None:
+def _run_protocol(record: dict | None) -> dict:
+    """The ``settings.runs`` block of a run's record (budget, RL core, ...); {} without a record."""
+    return ((record or {}).get("settings") or {}).get("runs") or {}
+
+
+def _rl_core(record: dict | None) -> str | None:
     """The SAC core a run's settings give (what every SAC-based learner of the run's scale uses)."""
-    sac = ((record or {}).get("settings") or {}).get("runs", {}).get("sac")
+    sac = _run_protocol(record).get("sac")
     if not sac:
         return None
     widths = "x".join(str(w) for w in sac.get("hidden_dims", []))
