@@ -27,7 +27,7 @@ After each run the driver prints how long the rest of the queue should take:
 each queued run costs the mean wall time of the runs of its task and algorithm
 shipped so far (their ``run.json``), or of its task where none is.
 
-A run already complete costs nothing; a killed run resumes from its
+A run already complete in the worktree, or already shipped in ``--ship-to``, costs nothing; a killed run resumes from its
 ``state.pkl`` on the same machine.  Stopping the driver (Ctrl-C, ``kill``)
 stops its runs too; one driver at a time may drive a worktree (a lock in
 ``.snakemake/``).  ``--workdir`` runs the grid of another
@@ -77,10 +77,20 @@ def block_targets(resolved: dict, scale: str, task: str, seeds: list[int], human
     return [f"results/{scale}/runs/{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}/metrics.csv" for r in runs]
 
 
-def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path) -> list[str]:
+def is_shipped(target: str, scale: str, shipped: Path | None) -> bool:
+    """Whether ``results/<scale>/runs/<run>/metrics.csv`` already ships in ``shipped`` (with its run.json)."""
+    if shipped is None:
+        return False
+    run = shipped / Path(target).parent.relative_to(f"results/{scale}/runs")
+    return (run / "metrics.csv").is_file() and (run / "run.json").is_file()
+
+
+def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path, shipped: Path | None = None) -> list[str]:
     """The runs still to make, block after block; within a block, runs killed midway first.
 
-    Those resume from their ``state.pkl`` and ship soonest.  A run named by two blocks is queued once.
+    Those resume from their ``state.pkl`` and ship soonest.  A run named by two blocks is queued once.  A run
+    complete in ``workdir`` or already shipped in ``shipped`` is not queued: a block run from a new worktree
+    makes only what the earlier blocks did not (e.g. Fig. 18's runs beside the three-task grid's).
     """
     queue: list[str] = []
     for text in blocks:
@@ -88,11 +98,12 @@ def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path) ->
         if task not in resolved["tasks"]:
             raise SystemExit(f"--block {text!r}: {task!r} is not a task of scale {scale}")
         targets = [t for t in dict.fromkeys(block_targets(resolved, scale, task, seeds, humans)) if t not in queue]
-        missing = [t for t in targets if not (workdir / t).is_file()]
+        made = [t for t in targets if not (workdir / t).is_file() and is_shipped(t, scale, shipped)]
+        missing = [t for t in targets if not (workdir / t).is_file() and t not in made]
         missing.sort(key=lambda t: not (workdir / t).with_name("state.pkl").is_file())
         resumed = sum((workdir / t).with_name("state.pkl").is_file() for t in missing)
-        print(f"[grid] {text}: {len(targets)} runs, {len(missing)} to run ({resumed} resume from a checkpoint)",
-              flush=True)
+        print(f"[grid] {text}: {len(targets)} runs, {len(made)} already shipped, {len(missing)} to run "
+              f"({resumed} resume from a checkpoint)", flush=True)
         queue += missing
     return queue
 
@@ -235,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
     ship_to = str(Path(args.ship_to).resolve())
     resolved = resolve_scale(yaml.safe_load((workdir / "config.yaml").read_text()), args.scale)
     lock = hold_lock(workdir)  # noqa: F841 (held until the driver exits)
-    queue = build_queue(resolved, args.scale, args.block, workdir)
+    queue = build_queue(resolved, args.scale, args.block, workdir, Path(ship_to))
     if not queue:
         return 0
     started = time.time()

@@ -81,6 +81,24 @@ def test_the_queue_keeps_block_order_drops_complete_runs_and_puts_killed_runs_fi
         build_queue(resolved, "lite", ["hopper:0"], tmp_path)
 
 
+def test_a_run_already_shipped_is_not_queued_again_from_a_new_worktree(tmp_path):
+    from run_grid import build_queue
+
+    resolved = resolve_scale(yaml.safe_load((ROOT / "config.yaml").read_text()), "lite")
+    lift = block_targets(resolved, "lite", "lift", [0], ["stagnation"])
+    shipped, workdir = tmp_path / "shipped", tmp_path / "worktree"
+    for target, files in ((lift[0], ("metrics.csv", "run.json")), (lift[1], ("metrics.csv",))):
+        run = shipped / Path(target).parent.relative_to("results/lite/runs")
+        run.mkdir(parents=True)
+        for name in files:
+            (run / name).write_text("")
+    queue = build_queue(resolved, "lite", ["lift:0:stagnation"], workdir, shipped)
+    assert lift[0] not in queue  # shipped whole
+    assert lift[1] in queue  # a metrics.csv without its run.json is not a shipped run
+    assert len(queue) == len(lift) - 1
+    assert len(build_queue(resolved, "lite", ["lift:0:stagnation"], workdir)) == len(lift)  # no --ship-to given
+
+
 def test_the_time_left_is_the_mean_wall_time_per_task_and_algorithm_shared_by_the_workers(tmp_path):
     from run_grid import RunTimes
 
