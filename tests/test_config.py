@@ -149,14 +149,14 @@ def test_the_humans_block_is_the_code_s_defaults(config):
 def test_the_smoke_grid_runs_every_algorithm_and_every_human_model(config):
     from steerbench.algorithms import ALGORITHMS
     from steerbench.config import run_grid
-    from steerbench.humans.models import HUMAN_MODELS
+    from steerbench.humans.models import human_model_names
 
     runs = run_grid(resolve_scale(config, "smoke"))
     assert {r["algorithm"] for r in runs} == set(ALGORITHMS)
-    assert {r["human"] for r in runs} == set(HUMAN_MODELS)
+    assert {r["human"] for r in runs} == set(human_model_names())
     from steerbench.humans.models import STAGNATION_CANDIDATES
 
-    assert {r["human"] for r in runs if r["algorithm"] == "steer"} == set(HUMAN_MODELS)
+    assert {r["human"] for r in runs if r["algorithm"] == "steer"} == set(human_model_names())
     assert set(STAGNATION_CANDIDATES) <= {r["human"] for r in runs}
     assert len(runs) == len({tuple(r.values()) for r in runs})  # no run twice
 

@@ -63,9 +63,9 @@ def test_the_choice_is_the_smallest_held_out_rmse_with_a_positive_correlation():
 
 def test_each_candidate_is_a_human_model_built_from_fitted_json():
     from steerbench.errors import InputError
-    from steerbench.humans.models import HUMAN_MODELS, STAGNATION_CANDIDATES, fitted_gate
+    from steerbench.humans.models import STAGNATION_CANDIDATES, fitted_gate, human_model_names
 
-    assert set(STAGNATION_CANDIDATES) <= set(HUMAN_MODELS)
+    assert set(STAGNATION_CANDIDATES) <= set(human_model_names())
     fit = {"gates": {"stagnation": {"params": {"k": 17, "delta": 0.0, "alpha": 0.03, "beta": 0.01}}},
            "candidates": {"stagnation_rates": {"gate": "stagnation",
                                                "params": {"k": 10, "delta": 0.06, "alpha": 0.02, "beta": 0.0}}}}

@@ -17,7 +17,7 @@ from steerbench.config import ConfigError, deep_merge, resolve_scale, run_grid
 from steerbench.humans.gates import GATES, FITTED_GATES
 from steerbench.humans.gates.base import register as register_gate
 from steerbench.humans.gates.random import RandomGate
-from steerbench.humans.models import FITTED_AS, human_model_names
+from steerbench.humans.models import fitted_as, human_model_names
 from steerbench.plots.run_curves import ALGORITHM_STYLE, draw_run_curves, read_run_metrics
 from steerbench.settings_check import check_every_job
 
@@ -32,7 +32,7 @@ def test_the_plots_style_table_mirrors_the_algorithm_registry():
 
 def test_table1_fits_every_registered_gate_but_those_timed_by_another():
     assert FITTED_GATES == ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")
-    assert FITTED_AS == {"perfect_expert": "stagnation"}
+    assert fitted_as() == {"perfect_expert": "stagnation"}
     assert set(GATES) <= set(human_model_names())
 
 

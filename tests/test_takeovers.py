@@ -172,7 +172,7 @@ def test_stagnation_human_decides_from_its_history_window(bundle):
 def test_human_models_come_from_the_fitted_file(bundle, tmp_path):
     import json
 
-    from steerbench.humans.models import HUMAN_MODELS, load_fit, simulated_human
+    from steerbench.humans.models import human_model_names, load_fit, simulated_human
 
     fit = {"gates": {"stagnation": {"params": {"k": 4, "delta": -0.05, "alpha": 0.3, "beta": 0.01}},
                      "random": {"params": {"rate": 0.07}}},
@@ -190,7 +190,7 @@ def test_human_models_come_from_the_fitted_file(bundle, tmp_path):
         simulated_human("oracle", bundle, loaded)
     with pytest.raises(ValueError, match="needs the environment"):
         simulated_human("panel", bundle, loaded)
-    assert "panel" in HUMAN_MODELS and "stagnation" in HUMAN_MODELS
+    assert "panel" in human_model_names() and "stagnation" in human_model_names()
     (tmp_path / "bad.json").write_text('{"gates": {}}')
     with pytest.raises(ValueError, match=r"missing key 'segment_lengths'"):
         load_fit(tmp_path / "bad.json")

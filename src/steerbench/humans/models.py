@@ -32,14 +32,17 @@ from .takeover import SegmentLengths
 
 # The stagnation gate's candidate parametrisations (humans/candidates.py; "stagnation" itself is the gate's fit).
 STAGNATION_CANDIDATES = ("stagnation_long", "stagnation_recall", "stagnation_table4", "stagnation_rates")
-HUMAN_MODELS = tuple(sorted(GATES)) + STAGNATION_CANDIDATES + ("panel",)  # at import; see human_model_names()
 
 
 def human_model_names() -> tuple[str, ...]:
     """Every human model a run may name: each registered gate (also one registered after import), the
     stagnation candidates, and the synthetic panel."""
     return tuple(sorted(GATES)) + STAGNATION_CANDIDATES + ("panel",)
-FITTED_AS = {name: gate.fitted_as for name, gate in GATES.items() if gate.fitted_as}  # timing from another's fit
+
+
+def fitted_as() -> dict[str, str]:
+    """Gates whose timing is another gate's fit (perfect_expert: stagnation's), read from the registry."""
+    return {name: gate.fitted_as for name, gate in GATES.items() if gate.fitted_as}
 
 
 def load_fit(path: str | Path) -> dict:
@@ -67,7 +70,7 @@ def fitted_gate(name: str, fit: dict, where: str = "fitted.json"):
             raise InputError(f"{where}: no parameters for human model {name!r}; refit with "
                              f"`steerbench fit-humans --out-candidates ...` (the fit_humans rule does)")
         return make_gate("stagnation", candidates[name]["params"])
-    source = FITTED_AS.get(name, name)
+    source = fitted_as().get(name, name)
     if source not in fit["gates"]:
         raise InputError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])})")
     return make_gate(name, fit["gates"][source]["params"])
