@@ -97,6 +97,8 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
     bc_spread: false     # with that term, also fit the policy's log-std on the demo half to the demos' spread
                          # (the warm start's likelihood, the mean held fixed): keeps exploration noise at their scale
     log_std_max: 2.0     # cap of the policy's pre-tanh log-std (RLPD's); lower bounds the exploration noise
+    bc_rows: demos       # the rows that BC term covers: demos (the demo half) or batch (also the online half,
+                         # toward the actions executed then: keeps the actor near actions the critic has seen)
 
 humans:                  # when and how people take over: intervention data, gating models, fitting (Section 4)
   tasks: null            # tasks whose intervention data are analysed (Table 1, Fig. 2, Fig. 4); null: every task in `tasks`
@@ -195,6 +197,7 @@ runs:                    # the learning algorithms against simulated humans (rul
     bc_decay_steps: 0
     bc_spread: false
     log_std_max: 2.0
+    bc_rows: demos
   bc:                    # the behaviour-cloning learner of hg_dagger, iwr and sirius (same actor network as SAC's)
     hidden_dims: [256, 256, 256]
     lr: 3.0e-4

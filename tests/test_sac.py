@@ -222,6 +222,26 @@ def test_bc_spread_adds_exactly_the_weighted_spread_term_to_the_actor_loss():
     assert abs(expected) > 1e-3
 
 
+def test_bc_over_the_batch_adds_the_online_halfs_squared_error_to_the_executed_actions():
+    from steerbench.agents.losses import bc_loss
+
+    agent, batch = tiny_agent_and_batch()
+    config = agent.config
+    demos = agent.replace(config=SACConfig(**{**config.__dict__, "bc_weight": 2.0}))
+    whole = agent.replace(config=SACConfig(**{**config.__dict__, "bc_weight": 2.0, "bc_rows": "batch"}))
+    _, demos_info = demos.update(batch)
+    _, whole_info = whole.update(batch)
+    last = slice((config.utd_ratio - 1) * config.batch_size, None)  # the actor steps on the last minibatch
+    demo = slice(config.batch_size // 2, None)
+    means, _ = agent.actor.apply_fn({"params": agent.actor.params}, batch["observations"][last])
+    actions = batch["actions"][last]
+    expected = 2.0 * (float(bc_loss(jnp.tanh(means), actions)) - float(bc_loss(jnp.tanh(means[demo]), actions[demo])))
+    assert float(whole_info["actor_loss"]) - float(demos_info["actor_loss"]) == pytest.approx(expected, rel=1e-4)
+    assert abs(expected) > 1e-4
+    with pytest.raises(ValueError, match=r"sac.bc_rows: expected one of \['demos', 'batch'\], got 'online'"):
+        SACConfig(bc_rows="online")
+
+
 def test_the_log_std_cap_bounds_the_policys_noise_and_must_lie_in_rlpds_range():
     config = SACConfig(hidden_dims=(16, 16), batch_size=4, num_qs=2, log_std_max=-2.0)
     agent = SACAgent.create(seed=0, obs_dim=3, action_dim=2, config=config)

@@ -141,6 +141,7 @@ $defs:
       bc_decay_steps: {type: integer, minimum: 0}
       bc_spread: {type: boolean}
       log_std_max: {type: number, exclusiveMinimum: -20, maximum: 2}
+      bc_rows: {enum: [demos, batch]}
       target_clip:
         description: "[low, high] range of the TD targets, or null for none"
         oneOf:

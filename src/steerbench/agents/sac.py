@@ -29,6 +29,8 @@ from flax.training.train_state import TrainState
 from .distributions import sample_tanh_gaussian
 from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, spread_nll, td_target, temperature_loss
 from .networks import LOG_STD_MAX, LOG_STD_MIN, CriticEnsemble, TanhGaussianActor, Temperature
+
+BC_ROWS = ("demos", "batch")  # sac.bc_rows: the rows of the actor's minibatch that the BC term covers
 from .policy import TanhGaussianPolicy
 
 
@@ -71,6 +73,11 @@ class SACConfig:
     # The cap of the policy's pre-tanh log-std (RLPD's: 2).  A lower one bounds the exploration noise on every
     # state, the policy's own included, where nothing else ties it to the demos (docs/expert_recipes.md, R5).
     log_std_max: float = LOG_STD_MAX
+    # Which rows of the actor's minibatch the BC term covers: "demos" (the demo half, toward the demos' actions)
+    # or "batch" (every row: the online half toward the actions executed then, TD3+BC's form on the mixed
+    # batch).  On its own states the actor is otherwise free to climb the critic toward actions the critic never
+    # saw; on Square it did, and the critic's extrapolated values lifted every state's (docs/expert_recipes.md, R9).
+    bc_rows: str = "demos"
 
     def __post_init__(self) -> None:
         if self.target_clip is not None and (
@@ -81,6 +88,8 @@ class SACConfig:
             raise ValueError("sac.bc_weight and sac.bc_decay_steps must be non-negative")
         if not LOG_STD_MIN < self.log_std_max <= LOG_STD_MAX:
             raise ValueError(f"sac.log_std_max: expected a number in ({LOG_STD_MIN}, {LOG_STD_MAX}], got {self.log_std_max}")
+        if self.bc_rows not in BC_ROWS:
+            raise ValueError(f"sac.bc_rows: expected one of {list(BC_ROWS)}, got {self.bc_rows!r}")
         if not 1 <= self.num_min_qs <= self.num_qs:
             raise ValueError(f"sac.num_min_qs: expected 1..num_qs ({self.num_qs}), got {self.num_min_qs}")
         if self.utd_ratio < 1 or self.batch_size < 2:
@@ -219,6 +228,7 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
         temperature = self.temperature.apply_fn({"params": self.temperature.params})
         bc_weight = bc_weight_at(self.actor.step, config.bc_weight, config.bc_decay_steps)
         demo_rows = slice(config.batch_size // 2, None)
+        bc_rows = demo_rows if config.bc_rows == "demos" else slice(None)
 
         def loss_fn(params):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
@@ -226,7 +236,7 @@ class SACAgent(TanhGaussianPolicy, struct.PyTreeNode):
             qs = self.critic.apply_fn({"params": self.critic.params}, batch["observations"], actions)
             loss = actor_loss(log_probs, qs, temperature)
             if config.bc_weight > 0:
-                loss = loss + bc_weight * bc_loss(jnp.tanh(means[demo_rows]), batch["actions"][demo_rows])
+                loss = loss + bc_weight * bc_loss(jnp.tanh(means[bc_rows]), batch["actions"][bc_rows])
             if config.bc_weight > 0 and config.bc_spread:
                 loss = loss + bc_weight * spread_nll(means[demo_rows], log_stds[demo_rows], batch["actions"][demo_rows])
             extra_info = {}
