@@ -34,11 +34,9 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
-from steerbench.config import env_block_for_task, expert_block_for_task, load_config_file, resolve_scale  # noqa: E402
 from steerbench.data.demos import load_demos  # noqa: E402
 from steerbench.envs.tasks import ACTION_DIMS, ManipulationEnv, obs_key_dims  # noqa: E402
 from steerbench.experts.bundle import CheckpointLoader  # noqa: E402
-from steerbench.experts.train import expert_job_from_settings  # noqa: E402
 from steerbench.threads import pin_threads  # noqa: E402
 
 SATURATED = 0.99
@@ -89,16 +87,13 @@ def main() -> None:
     parser.add_argument("--scale", default="lite")
     args = parser.parse_args()
     pin_threads(1)
-    resolved = resolve_scale(load_config_file(args.config), args.scale)
-    job = expert_job_from_settings({"env": env_block_for_task(resolved, args.task),
-                                    "experts": expert_block_for_task(resolved, args.task)})
-    loader = CheckpointLoader(args.expert_dir or f"results/{args.scale}/experts/{args.task}", job.env, job.experts)
+    loader = CheckpointLoader.for_task(args.config, args.scale, args.task, args.expert_dir)
     agents = {label: loader(f"checkpoints/step_{step}.msgpack")
               for label, step in (("before", args.before), ("after", args.after))}
     demos = load_demos(args.demos or f"results/{args.scale}/demos/{args.task}.hdf5",
-                       obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[job.env.action_mode])
+                       obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[loader.env.action_mode])
     print(json.dumps(compare("demos", demos.observations, demos.actions, agents)), flush=True)
-    own, success = visited_states(ManipulationEnv(job.env), deterministic(agents["before"]), args.episodes, args.seed)
+    own, success = visited_states(ManipulationEnv(loader.env), deterministic(agents["before"]), args.episodes, args.seed)
     print(json.dumps({**compare("before_policy", own, None, agents), "before_policy_success": success}), flush=True)
 
 

@@ -26,10 +26,8 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
-from steerbench.config import env_block_for_task, expert_block_for_task, load_config_file, resolve_scale  # noqa: E402
 from steerbench.envs.tasks import ManipulationEnv  # noqa: E402
 from steerbench.experts.bundle import CheckpointLoader  # noqa: E402
-from steerbench.experts.train import expert_job_from_settings  # noqa: E402
 from steerbench.threads import pin_threads  # noqa: E402
 
 
@@ -61,13 +59,10 @@ def main() -> None:
     parser.add_argument("--scale", default="lite")
     args = parser.parse_args()
     pin_threads(1)
-    resolved = resolve_scale(load_config_file(args.config), args.scale)
-    job = expert_job_from_settings({"env": env_block_for_task(resolved, args.task),
-                                    "experts": expert_block_for_task(resolved, args.task)})
-    expert_dir = args.expert_dir or f"results/{args.scale}/experts/{args.task}"
-    agent = CheckpointLoader(expert_dir, job.env, job.experts)(f"checkpoints/step_{args.step}.msgpack")
+    loader = CheckpointLoader.for_task(args.config, args.scale, args.task, args.expert_dir)
+    agent = loader(f"checkpoints/step_{args.step}.msgpack")
     apply = jax.jit(lambda obs: agent.actor.apply_fn({"params": agent.actor.params}, obs))
-    env = ManipulationEnv(job.env)
+    env = ManipulationEnv(loader.env)
     rng = np.random.default_rng(0)
     for mode in ("deterministic", "sampled"):
         start = time.perf_counter()

@@ -118,3 +118,18 @@ def test_a_record_without_a_newer_field_matches_that_fields_default():
     assert comparable_settings(old) == comparable_settings(now)
     moved = {**now, "env": to_jsonable(EnvConfig(task="square", placement=Placement(yaw_range=(-0.5, 0.5))))}
     assert comparable_settings(old) != comparable_settings(moved)
+
+
+def test_a_task_loader_takes_the_expert_rules_env_and_network_from_the_config():
+    from pathlib import Path
+
+    from steerbench.experts.bundle import CheckpointLoader
+
+    config = Path(__file__).resolve().parents[1] / "config.yaml"
+    square = CheckpointLoader.for_task(config, "lite", "square")
+    assert str(square.expert_dir) == "results/lite/experts/square"
+    assert square.env.task == "square" and square.env.action_mode == "osc_pose"  # lite's Square: 7-D
+    assert square.experts.sac.bc_weight == 5.0  # Square's own block over the lite experts' defaults
+    lift = CheckpointLoader.for_task(config, "lite", "lift", expert_dir="elsewhere")
+    assert str(lift.expert_dir) == "elsewhere" and lift.env.action_mode == "position"
+    assert lift.template.actor.params is not None  # an agent of that shape can be built to load into

@@ -57,6 +57,20 @@ class CheckpointLoader:
     def __call__(self, relative: str) -> SACAgent:
         return load_agent(Path(self.expert_dir) / relative, self.template)
 
+    @classmethod
+    def for_task(cls, config_path: str | Path, scale: str, task: str,
+                 expert_dir: str | Path | None = None) -> "CheckpointLoader":
+        """The loader of ``task``'s expert checkpoints with the env and network that ``config_path`` gives the
+        expert rule at ``scale`` (default folder: ``results/<scale>/experts/<task>``), for scripts that
+        probe an expert being trained."""
+        from ..config import env_block_for_task, expert_block_for_task, load_config_file, resolve_scale
+        from .train import expert_job_from_settings
+
+        resolved = resolve_scale(load_config_file(config_path), scale)
+        job = expert_job_from_settings({"env": env_block_for_task(resolved, task),
+                                        "experts": expert_block_for_task(resolved, task)})
+        return cls(expert_dir or f"results/{scale}/experts/{task}", job.env, job.experts)
+
 
 @dataclass(frozen=True)
 class ExpertBundle:
