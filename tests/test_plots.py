@@ -256,3 +256,20 @@ def test_the_footnote_of_figs_2_and_4_and_the_expert_curves_never_overlaps_an_ax
     plot_expert_curves(table, tmp_path / "curves", scale="test")
     assert len(drawn) == 3 and all(footnote_clears_every_axis(fig) for fig in drawn)
     assert "square has no signals here, so lift stands in" in drawn[0].texts[-1].get_text().replace("\n", " ")
+
+
+def test_a_long_title_is_wrapped_inside_a_one_panel_figure(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from steerbench.plots.common import finish_figure
+
+    fig, ax = plt.subplots(figsize=(4.5, 3.0))  # Fig. 6 with one task: one panel
+    ax.plot([0, 1], [0, 1])
+    title = "Success rate against environment steps, reference humans in the loop (Fig. 6)"
+    finish_figure(fig, title, "scale: test")
+    fig.canvas.draw()
+    box = fig._suptitle.get_window_extent(fig.canvas.get_renderer())
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width  # every character on the page
+    assert fig._suptitle.get_text().replace("\n", " ") == title
+    assert footnote_clears_every_axis(fig)
+    plt.close(fig)

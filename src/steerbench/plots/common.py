@@ -27,7 +27,8 @@ def save_figure(fig, out_stem: str | Path) -> list[Path]:
 def finish_figure(fig, title: str, caption: str, bottom: float = 0.05, right: float = 1.0) -> None:
     """The end of every figure: its title, the layout (``right`` < 1 leaves room for a legend beside the axes),
     and the footnote with its scale and data source."""
-    fig.suptitle(title, fontsize=10)
+    # wrapped to the figure's width: a one-panel figure is narrower than a long title at 10 pt
+    fig.suptitle(textwrap.fill(title, max(30, int(fig.get_figwidth() * 12))), fontsize=10)
     fig.tight_layout(rect=(0, bottom, right, 1))
     footnote(fig, caption)
 
