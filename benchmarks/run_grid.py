@@ -27,8 +27,9 @@ After each run the driver prints how long the rest of the queue should take:
 each queued run costs the mean wall time of the runs of its task and algorithm
 shipped so far (their ``run.json``), or of its task where none is.
 
-A run already complete in the worktree, or already shipped in ``--ship-to``, costs nothing; a killed run resumes from its
-``state.pkl`` on the same machine.  Stopping the driver (Ctrl-C, ``kill``)
+A run already complete in the worktree, or already shipped in ``--ship-to``,
+costs nothing; a killed run resumes from its ``state.pkl`` on the same
+machine.  Stopping the driver (Ctrl-C, ``kill``)
 stops its runs too; one driver at a time may drive a worktree (a lock in
 ``.snakemake/``).  ``--workdir`` runs the grid of another
 worktree with this driver (its own virtual environment must be active).

@@ -29,9 +29,9 @@ from flax.training.train_state import TrainState
 from .distributions import sample_tanh_gaussian
 from .losses import actor_loss, bc_loss, bc_weight_at, critic_loss, spread_nll, td_target, temperature_loss
 from .networks import LOG_STD_MAX, LOG_STD_MIN, CriticEnsemble, TanhGaussianActor, Temperature
+from .policy import TanhGaussianPolicy
 
 BC_ROWS = ("demos", "batch")  # sac.bc_rows: the rows of the actor's minibatch that the BC term covers
-from .policy import TanhGaussianPolicy
 
 
 @dataclass(frozen=True)
