@@ -273,3 +273,20 @@ def test_a_long_title_is_wrapped_inside_a_one_panel_figure(tmp_path, monkeypatch
     assert fig._suptitle.get_text().replace("\n", " ") == title
     assert footnote_clears_every_axis(fig)
     plt.close(fig)
+
+
+def test_the_title_of_a_tall_figure_stays_clear_of_its_panels_titles():
+    import matplotlib.pyplot as plt
+
+    from steerbench.plots.common import finish_figure
+
+    fig, axes = plt.subplots(8, 2, figsize=(10.0, 20.0), squeeze=False)  # Fig. 16: an algorithm per row
+    for ax, name in zip(axes[0], ("Lift", "Can")):
+        ax.set_title(name)
+    finish_figure(fig, "Intervention rate against environment steps (Fig. 16)", "scale: test", right=0.8)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    assert title.y1 <= fig.bbox.height + 0.5
+    assert all(title.y0 >= ax.get_tightbbox(renderer).y1 - 0.5 for ax in fig.axes)
+    plt.close(fig)

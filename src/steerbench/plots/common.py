@@ -28,8 +28,12 @@ def finish_figure(fig, title: str, caption: str, bottom: float = 0.05, right: fl
     """The end of every figure: its title, the layout (``right`` < 1 leaves room for a legend beside the axes),
     and the footnote with its scale and data source."""
     # wrapped to the figure's width: a one-panel figure is narrower than a long title at 10 pt
-    fig.suptitle(textwrap.fill(title, max(30, int(fig.get_figwidth() * 12))), fontsize=10)
-    fig.tight_layout(rect=(0, bottom, right, 1))
+    wrapped = textwrap.fill(title, max(30, int(fig.get_figwidth() * 12)))
+    fig.suptitle(wrapped, fontsize=10, y=1.0, va="top")
+    # the layout keeps the title's own height free (tight_layout alone lets a tall figure's panel titles
+    # run into it); that height in inches, as a fraction of the figure's
+    title_height = ((wrapped.count("\n") + 1) * 10 * 1.3 / 72 + 0.1) / fig.get_figheight()
+    fig.tight_layout(rect=(0, bottom, right, 1 - title_height))
     footnote(fig, caption)
 
 
