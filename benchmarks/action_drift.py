@@ -31,7 +31,6 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "disable")
 
-import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
 from steerbench.data.demos import load_demos  # noqa: E402
@@ -40,11 +39,6 @@ from steerbench.experts.bundle import CheckpointLoader  # noqa: E402
 from steerbench.threads import pin_threads  # noqa: E402
 
 SATURATED = 0.99
-
-
-def deterministic(agent):
-    """The tanh of the actor's mean, jitted, for a batch of observations."""
-    return jax.jit(lambda obs: jax.numpy.tanh(agent.actor.apply_fn({"params": agent.actor.params}, obs)[0]))
 
 
 def visited_states(env, act, episodes: int, seed: int) -> tuple[np.ndarray, float]:
@@ -62,7 +56,7 @@ def visited_states(env, act, episodes: int, seed: int) -> tuple[np.ndarray, floa
 
 
 def compare(name: str, obs: np.ndarray, demo_actions: np.ndarray | None, agents: dict) -> dict:
-    actions = {label: np.asarray(deterministic(agent)(obs)) for label, agent in agents.items()}
+    actions = {label: np.asarray(agent.eval_actions(obs)) for label, agent in agents.items()}
     if demo_actions is not None:
         actions["demo"] = demo_actions
     row = {"states": name, "n": len(obs),
@@ -93,7 +87,8 @@ def main() -> None:
     demos = load_demos(args.demos or f"results/{args.scale}/demos/{args.task}.hdf5",
                        obs_dims=obs_key_dims(args.task), action_dim=ACTION_DIMS[loader.env.action_mode])
     print(json.dumps(compare("demos", demos.observations, demos.actions, agents)), flush=True)
-    own, success = visited_states(ManipulationEnv(loader.env), deterministic(agents["before"]), args.episodes, args.seed)
+    own, success = visited_states(ManipulationEnv(loader.env), agents["before"].eval_actions, args.episodes,
+                                  args.seed)
     print(json.dumps({**compare("before_policy", own, None, agents), "before_policy_success": success}), flush=True)
 
 

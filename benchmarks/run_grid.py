@@ -99,8 +99,9 @@ def build_queue(resolved: dict, scale: str, blocks: list[str], workdir: Path, sh
         if task not in resolved["tasks"]:
             raise SystemExit(f"--block {text!r}: {task!r} is not a task of scale {scale}")
         targets = [t for t in dict.fromkeys(block_targets(resolved, scale, task, seeds, humans)) if t not in queue]
-        made = [t for t in targets if not (workdir / t).is_file() and is_shipped(t, scale, shipped)]
-        missing = [t for t in targets if not (workdir / t).is_file() and t not in made]
+        pending = [t for t in targets if not (workdir / t).is_file()]
+        made = [t for t in pending if is_shipped(t, scale, shipped)]
+        missing = [t for t in pending if t not in made]
         missing.sort(key=lambda t: not (workdir / t).with_name("state.pkl").is_file())
         resumed = sum((workdir / t).with_name("state.pkl").is_file() for t in missing)
         print(f"[grid] {text}: {len(targets)} runs, {len(made)} already shipped, {len(missing)} to run "

@@ -25,10 +25,10 @@ import numpy as np
 import pandas as pd
 
 from ..agents.sac import SACAgent
-from ..config import dataclass_from_mapping
+from ..config import dataclass_from_mapping, env_block_for_task, expert_block_for_task, load_config_file, resolve_scale
 from ..envs.tasks import ACTION_DIMS, EnvConfig, obs_key_dims
 from ..runs.checkpoint import agent_from_checkpoint
-from .train import ExpertConfig
+from .train import ExpertConfig, expert_job_from_settings
 from ..errors import InputError
 
 V_SAMPLES = 16  # actions per state in the Monte-Carlo estimate of V*
@@ -63,9 +63,6 @@ class CheckpointLoader:
         """The loader of ``task``'s expert checkpoints with the env and network that ``config_path`` gives the
         expert rule at ``scale`` (default folder: ``results/<scale>/experts/<task>``), for scripts that
         probe an expert being trained."""
-        from ..config import env_block_for_task, expert_block_for_task, load_config_file, resolve_scale
-        from .train import expert_job_from_settings
-
         resolved = resolve_scale(load_config_file(config_path), scale)
         job = expert_job_from_settings({"env": env_block_for_task(resolved, task),
                                         "experts": expert_block_for_task(resolved, task)})
