@@ -69,6 +69,10 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   bc_warmstart_steps: 0  # behaviour-cloning steps of the actor on the demos before RL (0: off, as in RLPD);
                          # squared error on the deterministic action, then a fresh Adam state for RL
   bc_lr: 3.0e-4          # Adam learning rate of the warm start
+  bc_select_every: 0     # warm-start steps between rollouts of the clone on the selection episodes; the warm start
+                         # ends with the best clone (robomimic's best-rollout checkpoint); 0: the last step's clone
+  bc_select_episodes: 20 # seeded episodes per rollout check of the clone
+  bc_select_seed: 150000 # selection episode j resets with bc_select_seed + j (disjoint from evaluation and test)
   critic_warmup_steps: 0 # env steps after start_training in which only the critic learns (keeps a BC actor intact)
   log_every: 1000        # env steps between progress lines
   seed: 0                # network initialisation, minibatch sampling and training episode seeds

@@ -12,6 +12,7 @@ from point_mass import PointMassEnv, point_mass_demos
 from steerbench.experts.train import (
     ExpertConfig,
     ExpertTrainer,
+    bc_warmstart,
     measure_selection,
     select_checkpoints,
     settings_compatible,
@@ -261,6 +262,38 @@ def test_bc_warm_start_then_critic_warm_up_before_the_actor_learns(tmp_path):
     assert int(trainer.agent.actor.step) == 10 + (end - 150 + 1)
     assert int(trainer.agent.critic.step) == (end - 50 + 1) * TINY_SAC.utd_ratio
     assert int(trainer.agent.temperature.step) == end - 150 + 1
+
+
+def test_bc_warm_start_keeps_the_clone_that_scored_best(tmp_path):
+    trainer = ExpertTrainer(PointMassEnv(), point_mass_demos(2), tiny_config(), tmp_path, log=quiet)
+    demos, start = trainer.algorithm.offline, trainer.agent
+    scores = iter([0.2, 0.6, 0.6, 0.1])  # at BC steps 3, 6, 9 and the last, 10: the later of the ties wins
+
+    def score(_agent):
+        return next(scores)
+
+    kept, rows = bc_warmstart(start, demos, 10, 8, 1e-3, np.random.default_rng(0), quiet, select_every=3, score=score)
+    assert rows == [{"bc_step": 3, "success_rate": 0.2}, {"bc_step": 6, "success_rate": 0.6},
+                    {"bc_step": 9, "success_rate": 0.6}, {"bc_step": 10, "success_rate": 0.1}]
+    nine, no_rows = bc_warmstart(start, demos, 9, 8, 1e-3, np.random.default_rng(0), quiet)
+    assert no_rows == []
+    for got, want in zip(jax.tree_util.tree_leaves(kept.actor.params), jax.tree_util.tree_leaves(nine.actor.params)):
+        np.testing.assert_array_equal(got, want)
+    assert kept.actor.tx is start.actor.tx  # RL starts with its own optimiser, not the warm start's
+
+
+def test_bc_selection_is_written_and_its_seeds_kept_apart(tmp_path):
+    config = tiny_config(total_steps=60, start_training=50, eval_every=60, eval_episodes=1, bc_warmstart_steps=4,
+                         bc_select_every=2, bc_select_episodes=2)
+    ExpertTrainer(PointMassEnv(), point_mass_demos(2), config, tmp_path, log=quiet).run()
+    with open(tmp_path / "bc_selection.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["bc_step"]) for r in rows] == [2, 4]
+    assert all(0.0 <= float(r["success_rate"]) <= 1.0 for r in rows)
+    with pytest.raises(ValueError, match="experts.bc_select_seed: selection episodes 100005.. overlap the evaluation"):
+        tiny_config(bc_warmstart_steps=4, bc_select_every=2, bc_select_seed=100_005)
+    with pytest.raises(ValueError, match=r"experts.bc_select_every: expected at most bc_warmstart_steps \(4\)"):
+        tiny_config(bc_warmstart_steps=4, bc_select_every=5)
 
 
 def test_negative_budgets_are_refused_by_name():

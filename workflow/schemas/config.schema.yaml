@@ -164,6 +164,9 @@ $defs:
       replay_capacity: {type: integer, minimum: 1}
       bc_warmstart_steps: {type: integer, minimum: 0}
       bc_lr: {type: number, exclusiveMinimum: 0}
+      bc_select_every: {type: integer, minimum: 0}
+      bc_select_episodes: {type: integer, minimum: 1}
+      bc_select_seed: {type: integer, minimum: 0}
       critic_warmup_steps: {type: integer, minimum: 0}
       log_every: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
@@ -340,7 +343,8 @@ properties:
     allOf:
       - {$ref: "#/$defs/experts"}
       - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
-                   rise_eval_every, rise_from, test_episodes, test_seed, replay_capacity, bc_warmstart_steps, bc_lr, critic_warmup_steps, log_every, seed, sac]
+                   rise_eval_every, rise_from, test_episodes, test_seed, replay_capacity, bc_warmstart_steps, bc_lr, bc_select_every, bc_select_episodes, bc_select_seed,
+                   critic_warmup_steps, log_every, seed, sac]
   humans:
     allOf:
       - {$ref: "#/$defs/humans"}

@@ -5,7 +5,8 @@ nobody intervening and :class:`RLPDLearner` learning; this module adds only
 what differs: the warm start, the evaluation schedule and the records.
 
 Loop: optionally behaviour-clone the actor on the demos first
-(``bc_warmstart_steps``); act with the stochastic policy (after
+(``bc_warmstart_steps``, keeping the clone that plays best on the selection
+episodes when ``bc_select_every`` is set); act with the stochastic policy (after
 ``random_steps`` uniform actions), store the transition online, and from
 ``start_training`` on call the fused ``update`` once per env step on a
 ``utd_ratio * batch_size`` symmetric batch.  For the first
@@ -83,6 +84,13 @@ class ExpertConfig:
     replay_capacity: int = 1_000_000
     bc_warmstart_steps: int = 0  # behaviour-cloning steps of the actor on the demos before RL (0: off)
     bc_lr: float = 3e-4  # Adam learning rate of the warm start (its own: sac.actor_lr may be lower for fine-tuning)
+    # Every bc_select_every warm-start steps (0: never) the clone plays bc_select_episodes seeded episodes
+    # (bc_select_seed + j, disjoint from the evaluation and test seeds) and the warm start ends with the
+    # best of those clones, as robomimic keeps its best rollout checkpoint: a clone's success swings
+    # between nearby steps (and, for one seed, between machines: docs/expert_recipes.md, Square R10b)
+    bc_select_every: int = 0
+    bc_select_episodes: int = 20
+    bc_select_seed: int = 150_000
     critic_warmup_steps: int = 0  # env steps after start_training with critic-only updates (actor frozen)
     log_every: int = 1_000
     seed: int = 0
@@ -92,36 +100,68 @@ class ExpertConfig:
         for name in ("total_steps", "eval_every", "eval_episodes", "test_episodes", "replay_capacity", "log_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"experts.{name}: expected a positive integer, got {getattr(self, name)}")
-        for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps"):
+        for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps", "bc_select_every"):
             if getattr(self, name) < 0:
                 raise ValueError(f"experts.{name}: expected a non-negative integer, got {getattr(self, name)}")
+        if self.bc_select_every > self.bc_warmstart_steps:
+            raise ValueError(f"experts.bc_select_every: expected at most bc_warmstart_steps "
+                             f"({self.bc_warmstart_steps}), got {self.bc_select_every}")
+        if self.bc_select_episodes < 1:
+            raise ValueError(f"experts.bc_select_episodes: expected a positive integer, got {self.bc_select_episodes}")
         if self.rise_eval_every is not None and not 1 <= self.rise_eval_every <= self.eval_every:
             raise ValueError(f"experts.rise_eval_every: expected 1..eval_every ({self.eval_every}) or null, "
                              f"got {self.rise_eval_every}")
-        overlap = abs(self.test_seed - self.eval_seed) < (self.eval_episodes if self.test_seed > self.eval_seed
-                                                           else self.test_episodes)
-        if overlap:
+        evaluation = ("evaluation", self.eval_seed, self.eval_episodes)
+        if seed_ranges_overlap(evaluation, ("test", self.test_seed, self.test_episodes)):
             raise ValueError(f"experts.test_seed: test episodes {self.test_seed}.. overlap the evaluation episodes "
                              f"{self.eval_seed}..{self.eval_seed + self.eval_episodes - 1}")
+        if self.bc_select_every > 0:
+            selection = ("selection", self.bc_select_seed, self.bc_select_episodes)
+            for name, first, count in (evaluation, ("test", self.test_seed, self.test_episodes)):
+                if seed_ranges_overlap(selection, (name, first, count)):
+                    raise ValueError(f"experts.bc_select_seed: selection episodes {self.bc_select_seed}.. overlap "
+                                     f"the {name} episodes {first}..{first + count - 1}")
+
+
+def seed_ranges_overlap(a: tuple[str, int, int], b: tuple[str, int, int]) -> bool:
+    """Whether two (name, first seed, episodes) ranges share a seed."""
+    (_, first_a, count_a), (_, first_b, count_b) = a, b
+    return first_a < first_b + count_b and first_b < first_a + count_a
 
 
 # -- small pieces ------------------------------------------------------------------
 
 
 def bc_warmstart(
-    agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: int, lr: float, rng: np.random.Generator, log
-) -> SACAgent:
-    """``steps`` behaviour-cloning steps of the actor with Adam at ``lr``; RL then starts with a fresh optimiser."""
+    agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: int, lr: float, rng: np.random.Generator, log,
+    select_every: int = 0, score: Callable[[SACAgent], float] | None = None,
+) -> tuple[SACAgent, list[dict]]:
+    """``steps`` behaviour-cloning steps of the actor with Adam at ``lr``; RL then starts with a fresh optimiser.
+
+    With ``select_every`` > 0, ``score`` (the clone's success on the selection episodes) is measured every
+    ``select_every`` steps and at the last, and the clone with the best score is kept (the later among ties).
+    Returns the agent and the measured ``{"bc_step", "success_rate"}`` rows (empty without selection).
+    """
     if steps == 0:
-        return agent
+        return agent, []
     rl_optimizer = agent.actor.tx
     agent = agent.with_actor_optimizer(optax.adam(lr))
+    scores, best = [], None
     for i in range(steps):
         agent, info = agent.bc_update(demos.sample(rng, batch_size))
         if (i + 1) % max(1, steps // 5) == 0:
             log(f"[bc] step {i + 1}/{steps}: squared error {float(info['bc_squared_error']):.4f}, "
                 f"spread nll {float(info['bc_spread_nll']):.3f}")
-    return agent.with_actor_optimizer(rl_optimizer)
+        if select_every and ((i + 1) % select_every == 0 or i + 1 == steps):
+            scores.append({"bc_step": i + 1, "success_rate": float(score(agent))})
+            if best is None or scores[-1]["success_rate"] >= best[0]["success_rate"]:
+                best = (scores[-1], agent)
+            log(f"[bc] step {i + 1}/{steps}: clone success {scores[-1]['success_rate']:.1%} on the selection "
+                f"episodes (best so far {best[0]['success_rate']:.1%}, at step {best[0]['bc_step']})")
+    if best is not None:
+        agent = best[1]
+        log(f"[bc] kept the clone of step {best[0]['bc_step']} ({best[0]['success_rate']:.1%})")
+    return agent.with_actor_optimizer(rl_optimizer), scores
 
 
 def settings_compatible(saved, current: dict, defaults: dict) -> bool:
@@ -267,8 +307,14 @@ class ExpertTrainer(InteractiveLoop):
     def prepare(self) -> None:
         if not self.bc_done:
             config = self.config
-            self.algorithm.agent = bc_warmstart(self.agent, self.algorithm.offline, config.bc_warmstart_steps,
-                                                config.sac.batch_size, config.bc_lr, self.rng, self.log)
+            def score(agent):
+                return evaluate(agent, self.env, config.bc_select_episodes, config.bc_select_seed)["success_rate"]
+
+            self.algorithm.agent, selection = bc_warmstart(
+                self.agent, self.algorithm.offline, config.bc_warmstart_steps, config.sac.batch_size, config.bc_lr,
+                self.rng, self.log, select_every=config.bc_select_every, score=score)
+            if selection:
+                atomic_write_csv(self.out_dir / "bc_selection.csv", selection, ("bc_step", "success_rate"))
             self.bc_done = True
 
     # -- evaluation: at episode boundaries, on the rise schedule ----------------------------
