@@ -225,7 +225,7 @@ def test_bundle_serves_pi_star_q_star_v_star_and_pi_h(tmp_path):
     assert q.shape == v.shape == (3,)
     np.testing.assert_array_equal(v[0], v[2])  # fixed key: the same state, the same value
     # independent of the batch, up to float32 rounding: XLA's CPU kernels block a 1-row and a 3-row matmul
-    # differently on some CPUs (1e-6 failed by 1 ULP on an AMD EPYC; a batch-coupled V* would be off by far more)
+    # differently on some CPUs (1e-6 failed by 3e-8 in 0.032 on an AMD EPYC; a batch-coupled V* would be off by far more)
     np.testing.assert_allclose(bundle.v_star(states[:1]), v[:1], rtol=1e-5)
     # V*(s) is the average of Q*(s, a) over the documented draws a = tanh(mean + std * eps)
     from steerbench.experts.bundle import V_KEY
