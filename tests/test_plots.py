@@ -275,6 +275,22 @@ def test_a_long_title_is_wrapped_inside_a_one_panel_figure(tmp_path, monkeypatch
     plt.close(fig)
 
 
+def test_a_shared_legend_beside_one_panel_stays_clear_of_the_axes():
+    import matplotlib.pyplot as plt
+
+    from steerbench.plots.common import finish_figure, shared_legend
+
+    fig, ax = plt.subplots(figsize=(4.5, 3.0))  # Fig. 6 with one task, its four algorithms beside it
+    for name in ("STEER", "STEER w/o decay", "HIL", "HG-DAgger"):
+        ax.plot([0, 1], [0, 1], label=name)
+    shared_legend(fig, [ax])
+    finish_figure(fig, "Fig. 6", "scale: test", right=0.84)  # 0.84 of 4.5 inches leaves 0.7 inches: too little
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    assert ax.get_tightbbox(renderer).x1 <= fig.legends[0].get_window_extent(renderer).x0
+    plt.close(fig)
+
+
 def test_the_title_of_a_tall_figure_stays_clear_of_its_panels_titles():
     import matplotlib.pyplot as plt
 

@@ -33,6 +33,12 @@ def finish_figure(fig, title: str, caption: str, bottom: float = 0.05, right: fl
     # the layout keeps the title's own height free (tight_layout alone lets a tall figure's panel titles
     # run into it); that height in inches, as a fraction of the figure's
     title_height = ((wrapped.count("\n") + 1) * 10 * 1.3 / 72 + 0.1) / fig.get_figheight()
+    if fig.legends:
+        # a legend beside the axes has a width in inches, not a fraction of the figure: on a one-panel
+        # figure the caller's ``right`` may not clear it
+        fig.canvas.draw()
+        legend_width = max(legend.get_window_extent().width for legend in fig.legends) / fig.bbox.width
+        right = min(right, 1 - legend_width - 0.02)
     fig.tight_layout(rect=(0, bottom, right, 1 - title_height))
     footnote(fig, caption)
 
