@@ -83,6 +83,17 @@ def test_fig5_has_a_panel_per_task_a_legend_entry_per_algorithm_and_a_footnote(t
     assert list(steer.get_ydata()) == pytest.approx([0.0, 0.4, 0.85])  # the mean over the two seeds
 
 
+def test_the_footnote_counts_seeds_per_curve_of_each_human_model():
+    from steerbench.plots.run_curves import runs_caption
+
+    five = pd.DataFrame({"task": "lift", "algorithm": "steer", "human": "stagnation", "seed": range(5),
+                         "env_step": 0, "success_rate": 0.0})
+    two = five.head(2).assign(human="panel")  # Table 3: five seeds under one human, two under the panel
+    caption = runs_caption(pd.concat([five, two]), "lite")
+    assert "2-5 seed(s) per curve" in caption and "human models: synthetic panel (live), stagnation" in caption
+    assert "on seeded evaluation episodes" in caption  # no episode count in these tables
+
+
 def test_the_footnote_states_the_band_coverage_at_every_seed_count_and_that_one_seed_has_no_band():
     from steerbench.analysis.statistics import band_coverage
     from steerbench.plots.run_curves import band_coverage_text

@@ -254,7 +254,7 @@ def band_coverage_text(seed_counts: list[int], episodes: int | None) -> str:
 
 def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
     """Scale, seeds per curve and the human model(s), for the footnote."""
-    seeds = metrics.groupby(["task", "algorithm"])["seed"].nunique()
+    seeds = metrics.groupby(["task", "algorithm", "human"])["seed"].nunique()  # a curve: one human model's runs
     names = sorted(set(metrics["human"]))
     if names == ["panel"]:
         source = "synthetic panel (live)"
@@ -267,7 +267,8 @@ def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
     coverage = band_coverage_text(sorted({int(n) for n in seeds}), episodes)
     band = "95 % Student-t band of the mean (SE floored at the pooled episodes' binomial SE)"
     caption = (f"scale: {scale}; {seed_text} seed(s) per curve, mean with a {band}, {coverage}; "
-               f"{source}; success of the policy alone on {episodes or 'seeded'} seeded evaluation episodes per point.")
+               f"{source}; success of the policy alone on {f'{episodes} ' if episodes else ''}seeded evaluation episodes "
+               "per point.")
     cores = sorted(set(metrics["rl_core"].dropna())) if "rl_core" in metrics else []
     if cores:
         caption += (f" Every SAC-based learner uses the scale's RL core ({'; '.join(cores)}; the paper's Table 4: UTD "
