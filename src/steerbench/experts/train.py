@@ -97,7 +97,8 @@ class ExpertConfig:
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
-        for name in ("total_steps", "eval_every", "eval_episodes", "test_episodes", "replay_capacity", "log_every"):
+        for name in ("total_steps", "eval_every", "eval_episodes", "test_episodes", "replay_capacity", "log_every",
+                     "bc_select_episodes"):
             if getattr(self, name) < 1:
                 raise ValueError(f"experts.{name}: expected a positive integer, got {getattr(self, name)}")
         for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps", "bc_select_every"):
@@ -106,26 +107,22 @@ class ExpertConfig:
         if self.bc_select_every > self.bc_warmstart_steps:
             raise ValueError(f"experts.bc_select_every: expected at most bc_warmstart_steps "
                              f"({self.bc_warmstart_steps}), got {self.bc_select_every}")
-        if self.bc_select_episodes < 1:
-            raise ValueError(f"experts.bc_select_episodes: expected a positive integer, got {self.bc_select_episodes}")
         if self.rise_eval_every is not None and not 1 <= self.rise_eval_every <= self.eval_every:
             raise ValueError(f"experts.rise_eval_every: expected 1..eval_every ({self.eval_every}) or null, "
                              f"got {self.rise_eval_every}")
-        evaluation = ("evaluation", self.eval_seed, self.eval_episodes)
-        if seed_ranges_overlap(evaluation, ("test", self.test_seed, self.test_episodes)):
+        if seed_ranges_overlap(self.eval_seed, self.eval_episodes, self.test_seed, self.test_episodes):
             raise ValueError(f"experts.test_seed: test episodes {self.test_seed}.. overlap the evaluation episodes "
                              f"{self.eval_seed}..{self.eval_seed + self.eval_episodes - 1}")
         if self.bc_select_every > 0:
-            selection = ("selection", self.bc_select_seed, self.bc_select_episodes)
-            for name, first, count in (evaluation, ("test", self.test_seed, self.test_episodes)):
-                if seed_ranges_overlap(selection, (name, first, count)):
+            for name, first, count in (("evaluation", self.eval_seed, self.eval_episodes),
+                                       ("test", self.test_seed, self.test_episodes)):
+                if seed_ranges_overlap(self.bc_select_seed, self.bc_select_episodes, first, count):
                     raise ValueError(f"experts.bc_select_seed: selection episodes {self.bc_select_seed}.. overlap "
                                      f"the {name} episodes {first}..{first + count - 1}")
 
 
-def seed_ranges_overlap(a: tuple[str, int, int], b: tuple[str, int, int]) -> bool:
-    """Whether two (name, first seed, episodes) ranges share a seed."""
-    (_, first_a, count_a), (_, first_b, count_b) = a, b
+def seed_ranges_overlap(first_a: int, count_a: int, first_b: int, count_b: int) -> bool:
+    """Whether episodes first_a.. (count_a of them) and first_b.. (count_b) share a seed."""
     return first_a < first_b + count_b and first_b < first_a + count_a
 
 
@@ -146,7 +143,7 @@ def bc_warmstart(
         return agent, []
     rl_optimizer = agent.actor.tx
     agent = agent.with_actor_optimizer(optax.adam(lr))
-    scores, best = [], None
+    scores, best_row, best_agent = [], None, None
     for i in range(steps):
         agent, info = agent.bc_update(demos.sample(rng, batch_size))
         if (i + 1) % max(1, steps // 5) == 0:
@@ -154,13 +151,13 @@ def bc_warmstart(
                 f"spread nll {float(info['bc_spread_nll']):.3f}")
         if select_every and ((i + 1) % select_every == 0 or i + 1 == steps):
             scores.append({"bc_step": i + 1, "success_rate": float(score(agent))})
-            if best is None or scores[-1]["success_rate"] >= best[0]["success_rate"]:
-                best = (scores[-1], agent)
+            if best_row is None or scores[-1]["success_rate"] >= best_row["success_rate"]:
+                best_row, best_agent = scores[-1], agent
             log(f"[bc] step {i + 1}/{steps}: clone success {scores[-1]['success_rate']:.1%} on the selection "
-                f"episodes (best so far {best[0]['success_rate']:.1%}, at step {best[0]['bc_step']})")
-    if best is not None:
-        agent = best[1]
-        log(f"[bc] kept the clone of step {best[0]['bc_step']} ({best[0]['success_rate']:.1%})")
+                f"episodes (best so far {best_row['success_rate']:.1%}, at step {best_row['bc_step']})")
+    if best_agent is not None:
+        agent = best_agent
+        log(f"[bc] kept the clone of step {best_row['bc_step']} ({best_row['success_rate']:.1%})")
     return agent.with_actor_optimizer(rl_optimizer), scores
 
 

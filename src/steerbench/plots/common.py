@@ -36,8 +36,8 @@ def finish_figure(fig, title: str, caption: str, bottom: float = 0.05, right: fl
     if fig.legends:
         # a legend beside the axes has a width in inches, not a fraction of the figure: on a one-panel
         # figure the caller's ``right`` may not clear it
-        fig.canvas.draw()
-        legend_width = max(legend.get_window_extent().width for legend in fig.legends) / fig.bbox.width
+        renderer = fig.canvas.get_renderer()  # lays out the legends alone, without drawing the figure
+        legend_width = max(legend.get_window_extent(renderer).width for legend in fig.legends) / fig.bbox.width
         right = min(right, 1 - legend_width - 0.02)
     fig.tight_layout(rect=(0, bottom, right, 1 - title_height))
     footnote(fig, caption)
