@@ -61,7 +61,7 @@ def test_fig18_has_a_row_per_human_and_the_three_algorithms_in_the_legend(tmp_pa
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["HG-DAgger", "HG-DAgger (no offline)", "STEER"]
     assert list(panels[0].get_lines()[2].get_ydata()) == pytest.approx([0.0, 0.4, 0.8])  # STEER's mean curve
     footnote = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")  # the footnote wraps
-    assert "Rows: who intervenes" in footnote and "STEER (panel) seed 2; STEER (stagnation) seed 2" in footnote
+    assert "Rows: who intervenes" in footnote and "STEER seed 2 under panel, stagnation." in footnote
     page = (tmp_path / "fig18.md").read_text()
     assert "| reference (synthetic panel) | lift | HG-DAgger (no offline) | 0.20 | 2 |" in page
 

@@ -113,6 +113,12 @@ def test_a_task_without_runs_gets_a_panel_that_says_so_and_the_footnote_names_wh
                ("square/steer/stagnation/seed0", "square/steer/stagnation/seed1", "square/hil/stagnation/seed0")]
     assert missing_runs_text(missing) == "Runs not yet shipped (3): square: STEER seed 0,1; HIL seed 0."
     assert missing_runs_text([]) == ""
+    # a block: algorithms missing the same seeds share an entry, human models missing the same entries too
+    block = [parse_run_name(f"lift/{algorithm}/{human}/seed{seed}") for human in ("q_value", "random")
+             for algorithm in ("steer", "hil") for seed in range(3)]
+    block += [parse_run_name(name) for name in ("lift/pvp/panel/seed1", "lift/hil/panel/seed0")]
+    assert missing_runs_text(block) == ("Runs not yet shipped (14): lift: STEER, HIL seed 0,1,2 under q_value, "
+                                        "random; (PVP seed 1; HIL seed 0) under panel.")
     fig = draw_run_curves(metrics, ["steer", "hil"], "Fig. 5", "caption", tasks=["square"], missing=missing)
     panels = [ax for ax in fig.axes if ax.get_title()]
     assert [ax.get_title() for ax in panels] == ["Lift", "Can", "Square"]

@@ -215,8 +215,9 @@ def test_the_reproduction_renders_from_the_shipped_subset_and_names_the_missing_
     result = snakemake(workdir, "--cores", "1", "figures/fig5.pdf")
     assert result.returncode == 0, result.stdout + result.stderr
     markdown = (workdir / "figures/fig5.md").read_text()
-    assert "lift: STEER seed 0,1,2,3,4; STEER w/o decay seed 0,1,3,4; HIL seed 1,2,3,4;" in markdown
-    assert "can: STEER seed 0,1,2;" in markdown  # the grid's Can has 3 seeds
+    # algorithms missing the same seeds share an entry
+    assert "lift: STEER, HG-DAgger, RLIF seed 0,1,2,3,4; STEER w/o decay seed 0,1,3,4; HIL seed 1,2,3,4 |" in markdown
+    assert "can: STEER, STEER w/o decay, HIL, HG-DAgger, RLIF seed 0,1,2 |" in markdown  # the grid's Can has 3 seeds
     assert "| STEER |" not in markdown and "| HIL |" in markdown
 
 

@@ -24,22 +24,21 @@ def save_figure(fig, out_stem: str | Path) -> list[Path]:
     return written
 
 
-def finish_figure(fig, title: str, caption: str, bottom: float = 0.05, right: float = 1.0) -> None:
+def finish_figure(fig, title: str, caption: str, right: float = 1.0) -> None:
     """The end of every figure: its title, the layout (``right`` < 1 leaves room for a legend beside the axes),
-    and the footnote with its scale and data source."""
+    and the footnote with its scale and data source, which grows the figure by its own height."""
     # wrapped to the figure's width: a one-panel figure is narrower than a long title at 10 pt
     wrapped = textwrap.fill(title, max(30, int(fig.get_figwidth() * 12)))
     fig.suptitle(wrapped, fontsize=10, y=1.0, va="top")
-    # the layout keeps the title's own height free (tight_layout alone lets a tall figure's panel titles
-    # run into it); that height in inches, as a fraction of the figure's
-    title_height = ((wrapped.count("\n") + 1) * 10 * 1.3 / 72 + 0.1) / fig.get_figheight()
     if fig.legends:
         # a legend beside the axes has a width in inches, not a fraction of the figure: on a one-panel
         # figure the caller's ``right`` may not clear it
         renderer = fig.canvas.get_renderer()  # lays out the legends alone, without drawing the figure
         legend_width = max(legend.get_window_extent(renderer).width for legend in fig.legends) / fig.bbox.width
         right = min(right, 1 - legend_width - 0.02)
-    fig.tight_layout(rect=(0, bottom, right, 1 - title_height))
+    # tight_layout keeps the title's measured height free above the panels' own titles; reserving it again
+    # in ``rect`` would count it twice and leave a blank band under the title
+    fig.tight_layout(rect=(0, 0, right, 1))
     footnote(fig, caption)
 
 

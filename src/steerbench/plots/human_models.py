@@ -108,7 +108,7 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
     rows_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
                                    "pi_h correcting).")
     caption = _caption(metrics, scale, sources, rows_text)
-    finish_figure(fig, target.title, caption, bottom=0.05, right=0.84)
+    finish_figure(fig, target.title, caption, right=0.84)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
     lines = ["| human model | task | algorithm | final success | seeds |", "|---|---|---|---|---|"]
@@ -251,14 +251,14 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     ax.set_ylim(-1.05, 1.05)
     ax.axhline(0, color="black", lw=0.8)
     ax.set_ylabel("Spearman rank correlation\nwith the reference ranking")
-    ax.legend(fontsize=8, frameon=False)
+    shared_legend(fig, [ax], fontsize=7)  # beside the axes: a negative bar would run under a legend inside
     ax.grid(alpha=0.3, axis="y")
     caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
                        f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}; an undefined "
                        "correlation (all tied, or fewer than two algorithms in common) is drawn at 0. Diamonds: the "
                        "correlations the paper's Table 3 gives (four algorithms, its two robomimic tasks, real people "
                        "as the reference).")
-    finish_figure(fig, target.title, caption, bottom=0.05)
+    finish_figure(fig, target.title, caption)
     written = save_figure(fig, out_stem)
     lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) | the paper (final success) |",
              "|---|---|---|---|---|"]
@@ -313,7 +313,7 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     shared_legend(fig, axes, fontsize=7)
     caption = _caption(metrics, scale, sources, "Intervention rate: the share of the last 1000 training steps under "
                        "a takeover, at each evaluation; mean over seeds.")
-    finish_figure(fig, target.title, caption, bottom=0.05, right=0.8)
+    finish_figure(fig, target.title, caption, right=0.8)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
     lines = ["| algorithm | task | human model | rate at the first evaluation after 0 | rate at the end |",

@@ -199,7 +199,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
             ax.set_ylim(-0.03, 1.03)
     axes[0][0].set_ylabel(ylabel)
     shared_legend(fig, axes)
-    finish_figure(fig, title, caption, bottom=0.08, right=0.82)
+    finish_figure(fig, title, caption, right=0.82)
     return fig
 
 
@@ -223,22 +223,38 @@ def parse_run_name(name: str) -> dict:
 
 
 def missing_runs_text(missing, no_expert=()) -> str:
-    """The runs a figure still lacks, per task and algorithm, for its footnote ('' when none)."""
+    """The runs a figure still lacks, for its footnote ('' when none).
+
+    Per task, algorithms missing the same seeds share one entry, and human models missing the same entries
+    share them too ("STEER, HIL seed 0,1,2 under random, probit"), so that a block of a hundred runs still
+    reads in two lines."""
     if not missing:
         return ""
     table = pd.DataFrame(list(missing))
+    several_humans = table["human"].nunique() > 1  # then each entry names its human models too
+    labels = algorithm_styles()
     parts = []
     for task in [t for t in TASK_ORDER if t in set(table["task"])] + sorted(set(table["task"]) - set(TASK_ORDER)):
         rows = table[table["task"] == task]
         if task in no_expert:
             parts.append(f"{task}: all {len(rows)}, which wait for a {task} expert (none yet)")
             continue
-        several_humans = table["human"].nunique() > 1  # then each group names its human model too
-        per_run = rows.groupby(["algorithm", "human"], sort=False)["seed"].apply(
-            lambda seeds: ",".join(str(s) for s in sorted(seeds)))
-        parts.append(f"{task}: " + "; ".join(
-            f"{algorithm_styles().get(a, (a,))[0]}{f' ({h})' if several_humans else ''} seed {s}"
-            for (a, h), s in per_run.items()))
+        seeds = rows.groupby(["human", "algorithm"], sort=False)["seed"].apply(
+            lambda column: ",".join(str(s) for s in sorted(column)))
+        entries_of = {}  # human -> its entries: (algorithm labels, seeds), algorithms sharing seeds together
+        for (human, algorithm), seed_text in seeds.items():
+            entries = entries_of.setdefault(human, {})
+            entries.setdefault(seed_text, []).append(labels.get(algorithm, (algorithm,))[0])
+        humans_of, entries_text = {}, []  # the same entries -> the human models that lack them
+        for human, entries in entries_of.items():
+            key = tuple((tuple(algorithms), seed_text) for seed_text, algorithms in entries.items())
+            humans_of.setdefault(key, []).append(human)
+        for key, humans in humans_of.items():
+            entry = "; ".join(f"{', '.join(algorithms)} seed {seed_text}" for algorithms, seed_text in key)
+            if several_humans:
+                entry = f"{f'({entry})' if len(key) > 1 else entry} under {', '.join(humans)}"
+            entries_text.append(entry)
+        parts.append(f"{task}: " + "; ".join(entries_text))
     return f"Runs not yet shipped ({len(table)}): " + " | ".join(parts) + "."
 
 

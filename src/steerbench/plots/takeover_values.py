@@ -163,7 +163,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
                        "deterministic action a_final against the human's first corrective action a_h. Top: under the "
                        "run's own final critic (SAC-based learners; the behaviour-cloning ones have none); bottom: "
                        "under the expert's critic. Boxes: quartiles over onsets of all seeds, whiskers 1.5 IQR.")
-    finish_figure(fig, target.title, caption, bottom=0.06)
+    finish_figure(fig, target.title, caption)
     written = save_figure(fig, out_stem)
     summary = advantages.groupby(["task", "critic", "algorithm"], sort=False)["advantage"].agg(
         ["count", "median", "mean", lambda v: float(np.mean(v > 0))]).reset_index()
@@ -191,4 +191,4 @@ def _caption(points: pd.DataFrame, scale: str, sources, what: str) -> str:
 
 def _finish(fig, axes, title: str, caption: str) -> None:
     shared_legend(fig, axes)
-    finish_figure(fig, title, caption, bottom=0.08, right=0.82)
+    finish_figure(fig, title, caption, right=0.82)
