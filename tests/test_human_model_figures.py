@@ -66,6 +66,21 @@ def test_fig18_has_a_row_per_human_and_the_three_algorithms_in_the_legend(tmp_pa
     assert "| reference (synthetic panel) | lift | HG-DAgger (no offline) | 0.20 | 2 |" in page
 
 
+def test_a_grid_cell_without_runs_says_so(tmp_path, drawn):
+    # the panel block runs on Lift only, the default human's on Lift and Can: Fig. 18's Can cell under the panel
+    folders = [write_run(tmp_path, "lift", "steer", h, 0, 0.5) for h in ("panel", "stagnation")]
+    folders.append(write_run(tmp_path, "can", "steer", "stagnation", 0, 0.3))
+    folders.append(write_run(tmp_path, "lift", "hil", "stagnation", 0, 0.1))  # not in Fig. 18; Lift only
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can"), missing=())
+    target("fig18").render(sources, tmp_path / "fig18", "test")
+    cells = drawn[0].axes
+    assert [ax.get_title() for ax in cells[:2]] == ["Lift", "Can"]
+    assert [t.get_text() for t in cells[1].texts] == ["no can runs under\nreference (synthetic panel)"]
+    assert not cells[1].get_lines() and all(not ax.texts for ax in (cells[0], cells[2], cells[3]))
+    target("fig16").render(sources, tmp_path / "fig16", "test")  # a row per algorithm: STEER, HIL
+    assert [[t.get_text() for t in ax.texts] for ax in drawn[1].axes] == [[], [], [], ["no can runs of\nHIL"]]
+
+
 def test_fig19_draws_only_its_tasks_and_the_perfect_expert_runs(tmp_path, drawn):
     fig19 = target("fig19")
     assert fig19.draws_run({"task": "can", "algorithm": "rlif_task_reward", "human": "perfect_expert", "seed": 0})

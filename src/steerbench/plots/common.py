@@ -62,6 +62,11 @@ def footnote(fig, text: str) -> None:
     fig.text(0.01, 0.005, wrapped, fontsize=7, color="grey", va="bottom")
 
 
+def note_empty_cell(ax, text: str) -> None:
+    """A grid cell with no curve says so (a row's block may not run on every task), keeping the shared axes."""
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, fontsize=7, color="0.35")
+
+
 def shared_legend(fig, axes, fontsize: int = 8) -> None:
     """One legend at the figure's right for every axis in ``axes`` (any nesting), each label once, first seen first."""
     handles, labels = [], []

@@ -33,7 +33,7 @@ import pandas as pd
 
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
-from .common import finish_figure, markdown_page, save_figure, shared_legend
+from .common import finish_figure, markdown_page, note_empty_cell, save_figure, shared_legend
 from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
                          missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
 
@@ -94,6 +94,8 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
         for j, task in enumerate(tasks):
             ax = axes[i][j]
             drawn = draw_mean_curves(ax, summary, task, target.algorithms, styles, linewidth=1.4, alpha=0.15)
+            if not drawn:
+                note_empty_cell(ax, f"no {task} runs under\n{HUMAN_LABELS.get(human, human)}")
             rows += [{"human": human, "task": task, "algorithm": algorithm, "final": float(curve["mean"].iloc[-1]),
                       "seeds": int(curve["seeds"].iloc[-1])} for algorithm, curve in drawn.items()]
             ax.set_ylim(-0.03, 1.03)
@@ -293,6 +295,8 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
         for j, task in enumerate(tasks):
             ax = axes[i][j]
             shown = metrics[(metrics["algorithm"] == algorithm) & (metrics["task"] == task)]
+            if shown.empty:
+                note_empty_cell(ax, f"no {task} runs of\n{styles[algorithm][0]}")
             for human in humans:
                 runs = shown[shown["human"] == human]
                 curve = curve_summary(runs, value="intervention_rate") if len(runs) else pd.DataFrame()
