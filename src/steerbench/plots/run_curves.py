@@ -245,10 +245,11 @@ def missing_runs_text(missing, no_expert=()) -> str:
         for (human, algorithm), seed_text in seeds.items():
             entries = entries_of.setdefault(human, {})
             entries.setdefault(seed_text, []).append(labels.get(algorithm, (algorithm,))[0])
-        humans_of, entries_text = {}, []  # the same entries -> the human models that lack them
+        humans_of = {}  # the same entries -> the human models that lack them
         for human, entries in entries_of.items():
             key = tuple((tuple(algorithms), seed_text) for seed_text, algorithms in entries.items())
             humans_of.setdefault(key, []).append(human)
+        entries_text = []
         for key, humans in humans_of.items():
             entry = "; ".join(f"{', '.join(algorithms)} seed {seed_text}" for algorithms, seed_text in key)
             if several_humans:
