@@ -70,18 +70,15 @@ def compare(name: str, obs: np.ndarray, demo_actions: np.ndarray | None, agents:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--task", required=True)
+    CheckpointLoader.add_arguments(parser)  # --task, --expert-dir, --config, --scale
     parser.add_argument("--before", type=int, required=True, help="the earlier checkpoint's env step")
     parser.add_argument("--after", type=int, required=True, help="the later checkpoint's env step")
-    parser.add_argument("--expert-dir", help="default: results/<scale>/experts/<task>")
     parser.add_argument("--demos", help="default: results/<scale>/demos/<task>.hdf5")
     parser.add_argument("--episodes", type=int, default=3, help="episodes of the --before policy for its states")
     parser.add_argument("--seed", type=int, default=100000, help="episode j resets with seed + j")
-    parser.add_argument("--config", default="config.yaml")
-    parser.add_argument("--scale", default="lite")
     args = parser.parse_args()
     pin_threads(1)
-    loader = CheckpointLoader.for_task(args.config, args.scale, args.task, args.expert_dir)
+    loader = CheckpointLoader.from_arguments(args)
     agents = {label: loader(f"checkpoints/step_{step}.msgpack")
               for label, step in (("before", args.before), ("after", args.after))}
     demos = load_demos(args.demos or f"results/{args.scale}/demos/{args.task}.hdf5",

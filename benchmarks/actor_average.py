@@ -44,16 +44,13 @@ def averaged_actor(agents):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--task", required=True)
+    CheckpointLoader.add_arguments(parser)  # --task, --expert-dir, --config, --scale
     parser.add_argument("--steps", type=int, nargs="+", required=True, help="the checkpoints' env steps")
-    parser.add_argument("--expert-dir", help="default: results/<scale>/experts/<task>")
     parser.add_argument("--episodes", type=int, default=50, help="as many as eval.csv's rows used")
     parser.add_argument("--seed", type=int, default=100000, help="episode j resets with seed + j (the experts' evaluation seeds)")
-    parser.add_argument("--config", default="config.yaml")
-    parser.add_argument("--scale", default="lite")
     args = parser.parse_args()
     pin_threads(1)
-    loader = CheckpointLoader.for_task(args.config, args.scale, args.task, args.expert_dir)
+    loader = CheckpointLoader.from_arguments(args)
     agents = [loader(f"checkpoints/step_{step}.msgpack") for step in args.steps]
     env = ManipulationEnv(loader.env)
     start = time.perf_counter()

@@ -50,16 +50,13 @@ def play(env, apply, episodes: int, seed: int, sampled: bool, rng) -> tuple[floa
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--task", required=True)
+    CheckpointLoader.add_arguments(parser)  # --task, --expert-dir, --config, --scale
     parser.add_argument("--step", type=int, required=True, help="the checkpoint's env step")
-    parser.add_argument("--expert-dir", help="default: results/<scale>/experts/<task>")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=100000, help="episode j resets with seed + j (the experts' evaluation seeds)")
-    parser.add_argument("--config", default="config.yaml")
-    parser.add_argument("--scale", default="lite")
     args = parser.parse_args()
     pin_threads(1)
-    loader = CheckpointLoader.for_task(args.config, args.scale, args.task, args.expert_dir)
+    loader = CheckpointLoader.from_arguments(args)
     agent = loader(f"checkpoints/step_{args.step}.msgpack")
     apply = jax.jit(lambda obs: agent.actor.apply_fn({"params": agent.actor.params}, obs))
     env = ManipulationEnv(loader.env)

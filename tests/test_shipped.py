@@ -133,3 +133,20 @@ def test_a_task_loader_takes_the_expert_rules_env_and_network_from_the_config():
     lift = CheckpointLoader.for_task(config, "lite", "lift", expert_dir="elsewhere")
     assert str(lift.expert_dir) == "elsewhere" and lift.env.action_mode == "position"
     assert lift.template.actor.params is not None  # an agent of that shape can be built to load into
+
+
+def test_a_probe_scripts_arguments_name_the_loader():
+    import argparse
+    from pathlib import Path
+
+    from steerbench.experts.bundle import CheckpointLoader
+
+    parser = argparse.ArgumentParser()
+    CheckpointLoader.add_arguments(parser)
+    config = str(Path(__file__).resolve().parents[1] / "config.yaml")
+    args = parser.parse_args(["--task", "can", "--config", config])
+    loader = CheckpointLoader.from_arguments(args)
+    assert (str(loader.expert_dir), loader.env.task, loader.env.action_mode) == ("results/lite/experts/can", "can",
+                                                                                 "position")
+    with pytest.raises(SystemExit):  # --task is required
+        parser.parse_args([])

@@ -68,6 +68,19 @@ class CheckpointLoader:
                                         "experts": expert_block_for_task(resolved, task)})
         return cls(expert_dir or f"results/{scale}/experts/{task}", job.env, job.experts)
 
+    @staticmethod
+    def add_arguments(parser) -> None:
+        """The arguments of a probe script that names an expert being trained (see :meth:`from_arguments`)."""
+        parser.add_argument("--task", required=True)
+        parser.add_argument("--expert-dir", help="default: results/<scale>/experts/<task>")
+        parser.add_argument("--config", default="config.yaml")
+        parser.add_argument("--scale", default="lite")
+
+    @classmethod
+    def from_arguments(cls, args) -> "CheckpointLoader":
+        """The loader the arguments of :meth:`add_arguments` name."""
+        return cls.for_task(args.config, args.scale, args.task, args.expert_dir)
+
 
 @dataclass(frozen=True)
 class ExpertBundle:
