@@ -47,11 +47,21 @@ nav:
       - Headline numbers: ../figures/headline.md
       - Table 1: ../figures/table1.md
       - Stagnation candidates: ../figures/human_candidates.md
+      - Table 3: ../figures/table3.md
+      - Table 4: ../figures/table4.md
       - Fig. 2: ../figures/fig2.md
+      - Fig. 3: ../figures/fig3.md
       - Fig. 4: ../figures/fig4.md
       - Fig. 5: ../figures/fig5.md
+      - Fig. 6: ../figures/fig6.md
       - Fig. 7: ../figures/fig7.md
       - Fig. 10: ../figures/fig10.md
+      - Fig. 11: ../figures/fig11.md
+      - Fig. 12: ../figures/fig12.md
+      - Fig. 14: ../figures/fig14.md
+      - Fig. 15: ../figures/fig15.md
+      - Fig. 16: ../figures/fig16.md
+      - Fig. 18: ../figures/fig18.md
   - Development:
       - Architecture: architecture.md
       - Layout: layout.md
