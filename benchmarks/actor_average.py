@@ -35,11 +35,11 @@ from steerbench.runs.evaluation import evaluate  # noqa: E402
 from steerbench.threads import pin_threads  # noqa: E402
 
 
-def averaged_actor(agents):
-    """The first agent with its actor's parameters replaced by the uniform mean over ``agents``."""
+def averaged_actor(agents, base):
+    """``base`` (its critic included) with its actor's parameters replaced by the uniform mean over ``agents``."""
     params = jax.tree_util.tree_map(lambda *leaves: np.mean(np.stack(leaves), axis=0),
                                     *[agent.actor.params for agent in agents])
-    return agents[0].replace(actor=agents[0].actor.replace(params=params))
+    return base.replace(actor=base.actor.replace(params=params))
 
 
 def main() -> None:
@@ -55,7 +55,7 @@ def main() -> None:
     env = ManipulationEnv(loader.env)
     start = time.perf_counter()
     # the critic is the last checkpoint's, so the Q columns say how that critic rates the averaged actor
-    result = evaluate(averaged_actor(agents[-1:] + agents[:-1]), env, args.episodes, args.seed)
+    result = evaluate(averaged_actor(agents, base=agents[-1]), env, args.episodes, args.seed)
     print(json.dumps({"task": args.task, "averaged_steps": args.steps, "episodes": args.episodes,
                       **{key: round(float(value), 4) for key, value in result.items()},
                       "wall_s": round(time.perf_counter() - start, 1)}), flush=True)

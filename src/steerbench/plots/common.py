@@ -47,7 +47,7 @@ def footnote(fig, text: str) -> None:
     width = max(40, int(fig.get_figwidth() * 16))  # characters of 7-pt text per line
     wrapped = textwrap.fill(text, width)
     # Grow the figure by the footnote's height and move everything drawn so far up by as much, so a long
-    # footnote never runs into the axes' labels, whatever the caller's layout left free at the bottom.
+    # footnote never runs into the axes' labels and the layout needs no margin for it.
     old_height = fig.get_figheight()
     extra = (wrapped.count("\n") + 1) * 7 * 1.3 / 72 + 0.05  # inches
     new_height = old_height + extra
@@ -62,9 +62,9 @@ def footnote(fig, text: str) -> None:
     fig.text(0.01, 0.005, wrapped, fontsize=7, color="grey", va="bottom")
 
 
-def note_empty_cell(ax, text: str) -> None:
-    """A grid cell with no curve says so (a row's block may not run on every task), keeping the shared axes."""
-    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, fontsize=7, color="0.35")
+def note_empty_cell(ax, text: str, fontsize: int = 7) -> None:
+    """A panel or grid cell with no curve says so (a row's block may not run on every task), in its middle."""
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, fontsize=fontsize, color="0.35")
 
 
 def shared_legend(fig, axes, fontsize: int = 8) -> None:

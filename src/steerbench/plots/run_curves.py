@@ -21,7 +21,7 @@ import pandas as pd
 from ..analysis.statistics import band_coverage, mean_interval
 from ..errors import InputError
 from ..provenance import RUN_PROTOCOL
-from .common import finish_figure, save_figure, shared_legend
+from .common import finish_figure, note_empty_cell, save_figure, shared_legend
 from .paper_table4 import paper_value
 
 RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
@@ -210,7 +210,7 @@ def empty_panel(ax, task: str, missing, no_expert=()) -> None:
         text = f"no {task} expert yet,\nso no {task} runs\n(docs/expert_recipes.md)"
     else:
         text = f"no {task} runs yet\n({waiting} of the grid's runs missing)" if waiting else f"no {task} runs"
-    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.35")
+    note_empty_cell(ax, text, fontsize=9)
     ax.set_xticks([]), ax.set_yticks([])
 
 
