@@ -105,7 +105,7 @@ def test_table3_fig12_and_fig16_compare_each_model_with_the_reference(tmp_path, 
     table = pd.read_csv(tmp_path / "table3.csv").set_index(["human", "algorithm"])
     assert table.loc[("panel", "steer"), "rank_final"] == 1 and table.loc[("random", "steer"), "rank_final"] == 3
     page = (tmp_path / "table3.md").read_text()
-    assert "| STEER | 1 (0.90; AUC rank 1) | 3 (0.20; AUC rank 3) |" in page
+    assert "| STEER | 1 (0.90, 2 seeds; AUC rank 1) | 3 (0.20, 2 seeds; AUC rank 3) |" in page
     # the footnote names the RL core and the budget the runs recorded
     assert "the scale's RL core (UTD 2, 2 critics, 256x256x256 MLPs; the paper's Table 4: UTD 5;" in page
     assert "Budget: lift 2000 env steps; the paper's Table 4: 40k (simulation)." in page

@@ -166,3 +166,20 @@ def test_the_rankings_average_only_over_tasks_every_algorithm_ran_under_every_hu
                          + rows("can", "hil", "stagnation", 0.1))
     table = rankings(apart)
     assert set(table["ranked_on"]) == {"can"} and set(table["algorithm"]) == {"hg_dagger", "hil"}
+
+
+def test_the_rankings_score_each_algorithm_on_the_seeds_it_has_under_every_human_model():
+    from steerbench.plots.human_models import rankings
+
+    def rows(algorithm, human, finals):
+        return [{"task": "lift", "algorithm": algorithm, "human": human, "seed": seed, "env_step": step,
+                 "success_rate": value} for seed, final in enumerate(finals) for step, value in ((0, 0.0), (1000, final))]
+
+    # STEER's five stagnation seeds average 0.5, but over the two it has under the panel 0.9: above HIL's 0.6
+    metrics = pd.DataFrame(rows("steer", "stagnation", [0.9, 0.9, 0.1, 0.3, 0.3]) + rows("steer", "panel", [0.2, 0.4])
+                           + rows("hil", "stagnation", [0.6, 0.6]) + rows("hil", "panel", [0.1, 0.1]))
+    table = rankings(metrics).set_index(["human", "algorithm"])
+    assert table.loc[("stagnation", "steer"), "final_success"] == pytest.approx(0.9)
+    assert table.loc[("stagnation", "steer"), "seeds"] == 2
+    assert table.loc[("stagnation", "steer"), "rank_final"] == 1.0
+    assert table.loc[("panel", "hil"), "seeds"] == 2

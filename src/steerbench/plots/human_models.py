@@ -120,6 +120,30 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
     return [*written, markdown]
 
 
+def ranked_tasks(metrics: pd.DataFrame) -> pd.DataFrame:
+    """The runs on the tasks where every algorithm has runs under every human model (else on the fullest task)."""
+    cells = metrics.groupby(["human", "algorithm"])["task"].agg(set)
+    tasks = set.intersection(*cells)
+    if not tasks:
+        counts = metrics.groupby("task")[["human", "algorithm"]].apply(lambda m: len(m.drop_duplicates()))
+        tasks = {counts.idxmax()}
+    return metrics[metrics["task"].isin(tasks)]
+
+
+def matched_seeds(metrics: pd.DataFrame) -> pd.DataFrame:
+    """The runs of each (task, algorithm) on the seeds it has under every human model it ran under.
+
+    The default human's grid has 5 Lift seeds and the human-model block 3, shipped one at a time: ranked on
+    all of them, one column's mean would be over seeds 0-4 and the next over seed 0 alone, and a rank could
+    move between columns with the seeds rather than with the human model.
+    """
+    seeds = metrics.groupby(["task", "algorithm", "human"])["seed"].agg(set)
+    common = seeds.groupby(level=["task", "algorithm"]).agg(lambda sets: set.intersection(*sets))
+    keep = [seed in common[(task, algorithm)]
+            for task, algorithm, seed in zip(metrics["task"], metrics["algorithm"], metrics["seed"])]
+    return metrics[keep]
+
+
 def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
     """Per human model and algorithm: final success and AUC (mean over tasks of the mean over seeds), their ranks.
 
@@ -127,14 +151,10 @@ def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
     same tasks: an algorithm with runs on one task more is not ranked on a different average (the lite grid has
     Can runs under the default human only, and ships them one at a time).  Where no task has them all, the
     task with the most (human, algorithm) cells is used, and the cells without it are left out.
-    ``ranked_on`` names the tasks.
+    ``ranked_on`` names the tasks.  Likewise each algorithm is scored on the same seeds under every human model
+    (:func:`matched_seeds`).
     """
-    cells = metrics.groupby(["human", "algorithm"])["task"].agg(set)
-    tasks = set.intersection(*cells)
-    if not tasks:
-        counts = metrics.groupby("task")[["human", "algorithm"]].apply(lambda m: len(m.drop_duplicates()))
-        tasks = {counts.idxmax()}
-    metrics = metrics[metrics["task"].isin(tasks)]
+    metrics = matched_seeds(ranked_tasks(metrics))
     rows = []
     for (human, algorithm, task), runs in metrics.groupby(["human", "algorithm", "task"], sort=True):
         last = runs.sort_values("env_step").groupby("seed").tail(1)
@@ -145,7 +165,7 @@ def rankings(metrics: pd.DataFrame) -> pd.DataFrame:
     table = per_task.groupby(["human", "algorithm"], as_index=False).agg(
         final_success=("final_success", "mean"), auc=("auc", "mean"), tasks=("task", "nunique"),
         seeds=("seeds", "min"))
-    table["ranked_on"] = ", ".join(sorted(tasks))
+    table["ranked_on"] = ", ".join(sorted(set(metrics["task"])))
     table["rank_final"] = table.groupby("human")["final_success"].rank(ascending=False, method="average")
     table["rank_auc"] = table.groupby("human")["auc"].rank(ascending=False, method="average")
     # beside the paper's Table 3: the rank among the paper's four algorithms only, and the paper's rank
@@ -180,8 +200,7 @@ def spearman(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
 def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(rankings, the runs on the tasks they were made on: what the caption's seed counts describe)."""
     metrics = _shown(target, sources)
-    table = rankings(metrics)
-    return table, metrics[metrics["task"].isin(table["ranked_on"].iloc[0].split(", "))]
+    return rankings(metrics), matched_seeds(ranked_tasks(metrics))
 
 
 def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
@@ -200,13 +219,15 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
         cells = []
         for human in humans:
             row = table[(table["human"] == human) & (table["algorithm"] == algorithm)]
-            cells.append("" if row.empty else f"{row['rank_final'].iloc[0]:g} ({row['final_success'].iloc[0]:.2f}; "
-                                              f"AUC rank {row['rank_auc'].iloc[0]:g})")
+            cells.append("" if row.empty else f"{row['rank_final'].iloc[0]:g} ({row['final_success'].iloc[0]:.2f}, "
+                                              f"{row['seeds'].iloc[0]} seed{'' if row['seeds'].iloc[0] == 1 else 's'}; AUC rank {row['rank_auc'].iloc[0]:g})")
         lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
     lines += ["", *_beside_the_paper(table, labels)]
     caption = _caption(metrics, scale, sources, "Rank by final success (1 = best; the mean final success over tasks "
-                       "in brackets) and rank by area under the curve, under each human model, over the tasks with "
-                       f"runs of every algorithm under every human model: {table['ranked_on'].iloc[0]}. Beside the "
+                       "and its seed count in brackets) and rank by area under the curve, under each human model, over the "
+                       "tasks with runs of every algorithm under every human model "
+                       f"({table['ranked_on'].iloc[0]}) and, per algorithm, the seeds it has under every one of "
+                       "them. Beside the "
                        "paper: our rank among the paper's four algorithms, then the paper's rank (its Table 3, over "
                        "its two robomimic tasks; its reference is real people, ours the synthetic panel); - where "
                        "our runs are missing.")
@@ -256,7 +277,8 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     shared_legend(fig, [ax], fontsize=7)  # beside the axes: a negative bar would run under a legend inside
     ax.grid(alpha=0.3, axis="y")
     caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
-                       f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}; an undefined "
+                       f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}, each algorithm "
+                       "on the seeds it has under every human model; an undefined "
                        "correlation (all tied, or fewer than two algorithms in common) is drawn at 0. Diamonds: the "
                        "correlations the paper's Table 3 gives (four algorithms, its two robomimic tasks, real people "
                        "as the reference).")
