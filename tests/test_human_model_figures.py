@@ -62,8 +62,18 @@ def test_fig18_has_a_row_per_human_and_the_three_algorithms_in_the_legend(tmp_pa
     assert list(panels[0].get_lines()[2].get_ydata()) == pytest.approx([0.0, 0.4, 0.8])  # STEER's mean curve
     footnote = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")  # the footnote wraps
     assert "Rows: who intervenes" in footnote and "STEER seed 2 under panel, stagnation." in footnote
+    assert "reference humans: the synthetic panel intervening live" in footnote
     page = (tmp_path / "fig18.md").read_text()
     assert "| reference (synthetic panel) | lift | HG-DAgger (no offline) | 0.20 | 2 |" in page
+
+
+def test_fig11_shows_the_gating_models_only_and_its_footnote_does_not_speak_of_the_reference(tmp_path, drawn):
+    folders = [write_run(tmp_path, "lift", "steer", h, 0, 0.5) for h in ("panel", "stagnation", "random")]
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",), missing=())
+    target("fig11").render(sources, tmp_path / "fig11", "test")
+    assert [ax.get_ylabel() for ax in drawn[0].axes if ax.get_lines()] == ["stagnation\nsuccess", "random\nsuccess"]
+    footnote = " ".join(t.get_text() for t in drawn[0].texts).replace("\n", " ")
+    assert "Rows: the human model intervening" in footnote and "reference humans" not in footnote
 
 
 def test_a_grid_cell_without_runs_says_so(tmp_path, drawn):

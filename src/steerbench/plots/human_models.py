@@ -71,9 +71,11 @@ def _shown(target, sources) -> pd.DataFrame:
     return metrics
 
 
-def _caption(metrics: pd.DataFrame, scale: str, sources, what: str) -> str:
+def _caption(target, metrics: pd.DataFrame, scale: str, sources, what: str) -> str:
+    """The footnote: scale and seeds, what is drawn, who the reference humans are (where shown), the missing runs."""
     missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
-    return " ".join(filter(None, [runs_caption(metrics, scale), what, REFERENCE_TEXT + ".", missing]))
+    reference = REFERENCE_TEXT + "." if REFERENCE in target.humans else None
+    return " ".join(filter(None, [runs_caption(metrics, scale), what, reference, missing]))
 
 
 def _order(names, preferred) -> list[str]:
@@ -109,7 +111,7 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
     shared_legend(fig, axes, fontsize=7)
     rows_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
                                    "pi_h correcting).")
-    caption = _caption(metrics, scale, sources, rows_text)
+    caption = _caption(target, metrics, scale, sources, rows_text)
     finish_figure(fig, target.title, caption, right=0.84)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
@@ -219,18 +221,21 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
         cells = []
         for human in humans:
             row = table[(table["human"] == human) & (table["algorithm"] == algorithm)]
-            cells.append("" if row.empty else f"{row['rank_final'].iloc[0]:g} ({row['final_success'].iloc[0]:.2f}, "
-                                              f"{row['seeds'].iloc[0]} seed{'' if row['seeds'].iloc[0] == 1 else 's'}; AUC rank {row['rank_auc'].iloc[0]:g})")
+            if row.empty:
+                cells.append("")
+                continue
+            r = row.iloc[0]
+            seeds = f"{r['seeds']} seed" + ("" if r["seeds"] == 1 else "s")
+            cells.append(f"{r['rank_final']:g} ({r['final_success']:.2f}, {seeds}; AUC rank {r['rank_auc']:g})")
         lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
     lines += ["", *_beside_the_paper(table, labels)]
-    caption = _caption(metrics, scale, sources, "Rank by final success (1 = best; the mean final success over tasks "
-                       "and its seed count in brackets) and rank by area under the curve, under each human model, over the "
-                       "tasks with runs of every algorithm under every human model "
-                       f"({table['ranked_on'].iloc[0]}) and, per algorithm, the seeds it has under every one of "
-                       "them. Beside the "
-                       "paper: our rank among the paper's four algorithms, then the paper's rank (its Table 3, over "
-                       "its two robomimic tasks; its reference is real people, ours the synthetic panel); - where "
-                       "our runs are missing.")
+    caption = _caption(target, metrics, scale, sources,
+                       "Rank by final success (1 = best; the mean final success over tasks and its seed count in "
+                       "brackets) and rank by area under the curve, under each human model, over the tasks with runs "
+                       f"of every algorithm under every human model ({table['ranked_on'].iloc[0]}) and, per "
+                       "algorithm, the seeds it has under every one of them. Beside the paper: our rank among the "
+                       "paper's four algorithms, then the paper's rank (its Table 3, over its two robomimic tasks; its "
+                       "reference is real people, ours the synthetic panel); - where our runs are missing.")
     markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
 
@@ -276,7 +281,7 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     ax.set_ylabel("Spearman rank correlation\nwith the reference ranking")
     shared_legend(fig, [ax], fontsize=7)  # beside the axes: a negative bar would run under a legend inside
     ax.grid(alpha=0.3, axis="y")
-    caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
+    caption = _caption(target, metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
                        f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}, each algorithm "
                        "on the seeds it has under every human model; an undefined "
                        "correlation (all tied, or fewer than two algorithms in common) is drawn at 0. Diamonds: the "
@@ -337,8 +342,8 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
             if i == len(algorithms) - 1:
                 ax.set_xlabel("environment steps")
     shared_legend(fig, axes, fontsize=7)
-    caption = _caption(metrics, scale, sources, "Intervention rate: the share of the last 1000 training steps under "
-                       "a takeover, at each evaluation; mean over seeds.")
+    caption = _caption(target, metrics, scale, sources, "Intervention rate: the share of the last 1000 training "
+                       "steps under a takeover, at each evaluation; mean over seeds.")
     finish_figure(fig, target.title, caption, right=0.8)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
