@@ -180,3 +180,18 @@ def test_table4_refuses_files_that_are_not_a_runs_record(tmp_path):
     (folder / "run.json").write_text(json.dumps({"seed": 0}))
     with pytest.raises(InputError, match=r"run.json: no 'settings'"):
         read_run_records([folder / "run.json"])
+
+
+def test_fig16_wraps_the_algorithms_into_rows_of_four_panels_per_task(tmp_path, drawn):
+    algorithms = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
+    folders = [write_run(tmp_path, t, a, h, 0, 0.5) for t in ("lift", "can") for a in algorithms
+               for h in ("panel", "stagnation")]
+    target("fig16").render(Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can")),
+                           tmp_path / "fig16", "test")
+    axes = drawn[0].axes
+    assert len(axes) == 16  # two tasks x two rows x four columns, three of each task's last row unused
+    shown = [ax for ax in axes if ax.get_visible()]
+    assert [ax.get_title() for ax in shown] == [f"{t}: {a}" for t in ("Lift", "Can") for a in
+                                                 ("STEER", "STEER w/o decay", "HIL", "HG-DAgger", "RLIF")]
+    assert all(len(ax.get_lines()) == 2 for ax in shown)  # the reference and the stagnation human in each
+    assert [ax.get_ylabel() for ax in shown].count("intervention rate") == 4  # each row's first panel

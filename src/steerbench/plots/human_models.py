@@ -306,7 +306,11 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
 
 
 def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    """Intervention rate against env steps: per task and algorithm, a curve per human model, the reference dashed."""
+    """Intervention rate against env steps: per task and algorithm, a curve per human model, the reference dashed.
+
+    The algorithms wrap into rows of at most four panels, one block of rows per task, so that eight algorithms
+    on three tasks stay a page tall rather than eight panels tall.
+    """
     metrics = _shown(target, sources)
     tasks = _order(metrics["task"], TASK_ORDER)
     algorithms = _order(metrics["algorithm"], target.algorithms)
@@ -314,13 +318,19 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     palette = ["#000000", "#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#999999", "#F0E442"]
     colour = {human: ("#000000" if human == REFERENCE else palette[1 + i % (len(palette) - 1)])
               for i, human in enumerate(h for h in humans)}
-    fig, axes = plt.subplots(len(algorithms), len(tasks), figsize=(3.8 * len(tasks) + 2.4, 2.4 * len(algorithms) + 0.6),
-                             squeeze=False, sharex="col", sharey=True)
+    columns = min(4, len(algorithms))
+    rows_per_task = -(-len(algorithms) // columns)
+    fig, axes = plt.subplots(len(tasks) * rows_per_task, columns, squeeze=False, sharey=True,
+                             figsize=(2.6 * columns + 2.0, 2.1 * len(tasks) * rows_per_task + 0.6))
     styles = algorithm_styles(metrics)
     rows = []
-    for i, algorithm in enumerate(algorithms):
-        for j, task in enumerate(tasks):
-            ax = axes[i][j]
+    for j, task in enumerate(tasks):
+        for k in range(rows_per_task * columns):
+            ax = axes[j * rows_per_task + k // columns][k % columns]
+            if k >= len(algorithms):
+                ax.set_visible(False)
+                continue
+            algorithm = algorithms[k]
             shown = metrics[(metrics["algorithm"] == algorithm) & (metrics["task"] == task)]
             if shown.empty:
                 note_empty_cell(ax, f"no {task} runs of\n{styles[algorithm][0]}")
@@ -335,12 +345,11 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
                              "first": float(curve["mean"].iloc[1] if len(curve) > 1 else curve["mean"].iloc[0]),
                              "last": float(curve["mean"].iloc[-1])})
             ax.grid(alpha=0.3)
-            if i == 0:
-                ax.set_title(task.capitalize())
-            if j == 0:
-                ax.set_ylabel(f"{styles[algorithm][0]}\nintervention rate", fontsize=8)
-            if i == len(algorithms) - 1:
-                ax.set_xlabel("environment steps")
+            ax.set_title(f"{task.capitalize()}: {styles[algorithm][0]}", fontsize=8)
+            if k % columns == 0:
+                ax.set_ylabel("intervention rate", fontsize=8)
+            if k + columns >= len(algorithms):  # the lowest panel of its column in this task's block
+                ax.set_xlabel("environment steps", fontsize=8)
     shared_legend(fig, axes, fontsize=7)
     caption = _caption(target, metrics, scale, sources, "Intervention rate: the share of the last 1000 training "
                        "steps under a takeover, at each evaluation; mean over seeds.")
