@@ -105,7 +105,7 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
             if i == 0:
                 ax.set_title(task.capitalize())
             if j == 0:
-                ax.set_ylabel(f"{HUMAN_LABELS.get(human, human)}\nsuccess", fontsize=7)
+                ax.set_ylabel(f"{HUMAN_LABELS.get(human, human)}\nsuccess", fontsize=8)
             if i == len(humans) - 1:
                 ax.set_xlabel("environment steps")
     shared_legend(fig, axes, fontsize=7)
