@@ -200,9 +200,9 @@ def spearman(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
 
 
 def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(rankings, the runs on the tasks they were made on: what the caption's seed counts describe)."""
-    metrics = _shown(target, sources)
-    return rankings(metrics), matched_seeds(ranked_tasks(metrics))
+    """(rankings, the runs they were made on (tasks and seeds): what the caption's seed counts describe)."""
+    ranked = matched_seeds(ranked_tasks(_shown(target, sources)))
+    return rankings(ranked), ranked
 
 
 def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
