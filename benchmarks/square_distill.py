@@ -10,12 +10,17 @@ together on one test episode of 100. This probe distils them into one actor:
 2. a fresh actor of the expert's shape is fitted to those (observation, action) pairs by
    the warm start's loss (``bc_warmstart``: squared error of tanh(mean), then the
    log-std's likelihood), with the expert's batch size and BC learning rate;
-3. the student plays the evaluation seeds and the held-out test seeds.
+3. optionally (``--dagger``), DAgger rounds: the student plays every collection seed that a
+   teacher solved, each state it visits is labelled with the action of the teacher that solved
+   that seed, the pairs are added and the student is fitted again (``--dagger-bc-steps``,
+   continuing from its weights), so that it learns to recover from its own drift;
+4. the student plays the evaluation seeds and the held-out test seeds.
 
 The collection seeds (``--collect-seed``, default 300000) are disjoint from the
 evaluation (100000), selection (150000) and test (200000) seeds. The student's actor is
 written to ``--out`` (a checkpoint of the expert's agent, its critic the first teacher's),
-so that RL can continue from it.
+so that RL can continue from it. ``--cache`` keeps the teachers' episodes in an ``.npz`` file
+and reads them from there when it exists (the collection is most of the cost).
 
     taskset -c 0 python benchmarks/square_distill.py --task square --teachers 30078,20183 \\
         --episodes 200 --bc-steps 20000 --out distilled.msgpack
@@ -64,6 +69,34 @@ def success_rate(env, act, first_seed: int, episodes: int) -> float:
     return float(np.mean([episode(env, act, first_seed + j)[0] for j in range(episodes)]))
 
 
+def collect(env, acts, steps, episodes: int, first_seed: int, data: ReplayBuffer, start: float) -> dict[int, int]:
+    """Each seed's first successful teacher episode into ``data``; the seed -> teacher step map."""
+    teacher_of: dict[int, int] = {}
+    for j in range(episodes):
+        for s in steps:
+            won, observations, actions = episode(env, acts[s], first_seed + j)
+            if won:
+                teacher_of[first_seed + j] = s
+                for o, a in zip(observations, actions):
+                    data.insert(o, a, 0.0, False, o)  # only observations and actions are read
+                break
+        if (j + 1) % 25 == 0:
+            print(f"[collect] {j + 1}/{episodes} seeds: {len(teacher_of)} solved, {len(data)} transitions, "
+                  f"{time.perf_counter() - start:.0f} s", flush=True)
+    return teacher_of
+
+
+def dagger_round(env, student_act, acts, teacher_of: dict[int, int], data: ReplayBuffer) -> float:
+    """The student plays each solved seed; its states get that seed's teacher's action. Its success rate."""
+    wins = []
+    for seed, teacher in teacher_of.items():
+        won, observations, _ = episode(env, student_act, seed)
+        wins.append(won)
+        for o in observations:
+            data.insert(o, acts[teacher](o), 0.0, False, o)
+    return float(np.mean(wins))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     CheckpointLoader.add_arguments(parser)  # --task, --expert-dir, --config, --scale
@@ -73,6 +106,9 @@ def main() -> None:
     parser.add_argument("--bc-steps", type=int, default=20000)
     parser.add_argument("--eval-episodes", type=int, default=50)
     parser.add_argument("--test-episodes", type=int, default=100)
+    parser.add_argument("--dagger", type=int, default=0, help="DAgger rounds after the first fit")
+    parser.add_argument("--dagger-bc-steps", type=int, default=10000)
+    parser.add_argument("--cache", help="an .npz of the teachers' kept episodes (read if it exists, else written)")
     parser.add_argument("--out", help="where to write the student's checkpoint")
     args = parser.parse_args()
     pin_threads(1)
@@ -84,26 +120,35 @@ def main() -> None:
     acts = {s: deterministic(agent) for s, agent in teachers.items()}
 
     start = time.perf_counter()
-    data = ReplayBuffer(env.observation_space.shape[0], env.action_space.shape[0], args.episodes * env.horizon)
-    by_teacher, unsolved = {s: 0 for s in steps}, 0
-    for j in range(args.episodes):
-        for s in steps:
-            won, observations, actions = episode(env, acts[s], args.collect_seed + j)
-            if won:
-                by_teacher[s] += 1
-                for o, a in zip(observations, actions):
-                    data.insert(o, a, 0.0, False, o)  # only observations and actions are read
-                break
-        else:
-            unsolved += 1
-        if (j + 1) % 25 == 0:
-            print(f"[collect] {j + 1}/{args.episodes} seeds: kept {dict(by_teacher)}, none solved {unsolved}, "
-                  f"{len(data)} transitions, {time.perf_counter() - start:.0f} s", flush=True)
+    capacity = args.episodes * env.horizon * (1 + args.dagger)
+    data = ReplayBuffer(env.observation_space.shape[0], env.action_space.shape[0], capacity)
+    if args.cache and Path(args.cache).is_file():
+        cached = np.load(args.cache)
+        for o, a in zip(cached["observations"], cached["actions"]):
+            data.insert(o, a, 0.0, False, o)
+        teacher_of = dict(zip(cached["seeds"].tolist(), cached["teachers"].tolist()))
+        print(f"[collect] {len(data)} transitions of {len(teacher_of)} seeds from {args.cache}", flush=True)
+    else:
+        teacher_of = collect(env, acts, steps, args.episodes, args.collect_seed, data, start)
+        if args.cache:
+            np.savez(args.cache, observations=data.data["observations"][:len(data)],
+                     actions=data.data["actions"][:len(data)], seeds=np.array(list(teacher_of)),
+                     teachers=np.array(list(teacher_of.values())))
+    by_teacher = {s: sum(t == s for t in teacher_of.values()) for s in steps}
+    unsolved = args.episodes - len(teacher_of)
     collect_s = time.perf_counter() - start
 
     start = time.perf_counter()
-    student, _ = bc_warmstart(loader.template, data, args.bc_steps, config.sac.batch_size, config.bc_lr,
-                              np.random.default_rng(config.seed), lambda line: print(line, flush=True))
+    rng = np.random.default_rng(config.seed)
+    log = lambda line: print(line, flush=True)  # noqa: E731
+    student, _ = bc_warmstart(loader.template, data, args.bc_steps, config.sac.batch_size, config.bc_lr, rng, log)
+    dagger = []
+    for round_ in range(args.dagger):
+        on_own = dagger_round(env, deterministic(student), acts, teacher_of, data)
+        student, _ = bc_warmstart(student, data, args.dagger_bc_steps, config.sac.batch_size, config.bc_lr, rng, log)
+        dagger.append({"round": round_ + 1, "student_success_on_collection_seeds": on_own, "transitions": len(data)})
+        print(f"[dagger] round {round_ + 1}: the student solved {on_own:.1%} of the solved collection seeds "
+              f"before the refit; {len(data)} transitions", flush=True)
     student = student.replace(critic=teachers[steps[0]].critic,
                               target_critic_params=teachers[steps[0]].target_critic_params)
     bc_s = time.perf_counter() - start
@@ -114,7 +159,7 @@ def main() -> None:
     act = deterministic(student)
     result = {
         "task": args.task, "teachers": steps, "collection_seeds": args.episodes, "kept_by_teacher": by_teacher,
-        "unsolved_by_every_teacher": unsolved, "transitions": len(data), "bc_steps": args.bc_steps,
+        "unsolved_by_every_teacher": unsolved, "transitions": len(data), "bc_steps": args.bc_steps, "dagger": dagger,
         "eval_success": success_rate(env, act, config.eval_seed, args.eval_episodes),
         "test_success": success_rate(env, act, config.test_seed, args.test_episodes),
         "collect_s": round(collect_s), "bc_s": round(bc_s), "evaluate_s": round(time.perf_counter() - start),
