@@ -74,6 +74,15 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   bc_select_episodes: 20 # seeded episodes per rollout check of the clone
   bc_select_seed: 150000 # selection episode j resets with bc_select_seed + j (disjoint from evaluation and test)
   critic_warmup_steps: 0 # env steps after start_training in which only the critic learns (keeps a BC actor intact)
+  distill:               # after training, one actor fitted to what the best checkpoints do between them (Square's
+                         # checkpoints fail on different initial states: docs/expert_recipes.md); it joins eval.csv as
+                         # one more checkpoint, at the env steps of training plus those the distillation played
+    teachers: 0          # how many of the best checkpoints (by evaluation success) teach; 0: no distillation
+    episodes: 250        # collection seeds: on each, the teachers play best first until one succeeds; that episode is kept
+    seed: 300000         # collection episode j resets with seed + j (disjoint from evaluation, selection and test)
+    bc_steps: 30000      # fit of a fresh actor to the kept episodes (the warm start's loss and learning rate)
+    dagger_rounds: 0     # then: the student plays each solved seed, that seed's teacher labels the states it visits,
+    dagger_bc_steps: 15000  # and the student is fitted this many more steps on everything so far
   log_every: 1000        # env steps between progress lines
   seed: 0                # network initialisation, minibatch sampling and training episode seeds
   sac:                   # the learner; defaults are the paper's Table 4 and RLPD's

@@ -168,6 +168,17 @@ $defs:
       bc_select_episodes: {type: integer, minimum: 1}
       bc_select_seed: {type: integer, minimum: 0}
       critic_warmup_steps: {type: integer, minimum: 0}
+      distill:
+        description: after training, one actor distilled from the best checkpoints (experts/distill.py)
+        type: object
+        additionalProperties: false
+        properties:
+          teachers: {type: integer, minimum: 0}
+          episodes: {type: integer, minimum: 1}
+          seed: {type: integer, minimum: 0}
+          bc_steps: {type: integer, minimum: 1}
+          dagger_rounds: {type: integer, minimum: 0}
+          dagger_bc_steps: {type: integer, minimum: 1}
       log_every: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
       sac: {$ref: "#/$defs/sac"}
@@ -344,7 +355,7 @@ properties:
       - {$ref: "#/$defs/experts"}
       - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
                    rise_eval_every, rise_from, test_episodes, test_seed, replay_capacity, bc_warmstart_steps, bc_lr, bc_select_every, bc_select_episodes, bc_select_seed,
-                   critic_warmup_steps, log_every, seed, sac]
+                   critic_warmup_steps, distill, log_every, seed, sac]
   humans:
     allOf:
       - {$ref: "#/$defs/humans"}

@@ -57,6 +57,7 @@ from ..fileio import atomic_write_bytes, atomic_write_csv
 from ..runs.checkpoint import checkpoint_bytes
 from ..runs.evaluation import evaluate
 from ..runs.loop import InteractiveLoop
+from .distill import DistillConfig
 
 EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
 
@@ -92,6 +93,7 @@ class ExpertConfig:
     bc_select_episodes: int = 20
     bc_select_seed: int = 150_000
     critic_warmup_steps: int = 0  # env steps after start_training with critic-only updates (actor frozen)
+    distill: DistillConfig = field(default_factory=DistillConfig)  # after training: one actor from the best few
     log_every: int = 1_000
     seed: int = 0
     sac: SACConfig = field(default_factory=SACConfig)
@@ -113,6 +115,14 @@ class ExpertConfig:
         if seed_ranges_overlap(self.eval_seed, self.eval_episodes, self.test_seed, self.test_episodes):
             raise ValueError(f"experts.test_seed: test episodes {self.test_seed}.. overlap the evaluation episodes "
                              f"{self.eval_seed}..{self.eval_seed + self.eval_episodes - 1}")
+        if self.distill.teachers > 0:
+            ranges = [("evaluation", self.eval_seed, self.eval_episodes), ("test", self.test_seed, self.test_episodes)]
+            if self.bc_select_every > 0:
+                ranges.append(("selection", self.bc_select_seed, self.bc_select_episodes))
+            for name, first, count in ranges:
+                if seed_ranges_overlap(self.distill.seed, self.distill.episodes, first, count):
+                    raise ValueError(f"experts.distill.seed: collection episodes {self.distill.seed}.. overlap "
+                                     f"the {name} episodes {first}..{first + count - 1}")
         if self.bc_select_every > 0:
             for name, first, count in (("evaluation", self.eval_seed, self.eval_episodes),
                                        ("test", self.test_seed, self.test_episodes)):
@@ -282,6 +292,7 @@ class ExpertTrainer(InteractiveLoop):
         """The settings a resume must share with the saved run (the budget may grow)."""
         settings = dataclasses.asdict(config)
         settings.pop("total_steps")
+        settings.pop("distill")  # it starts after training and keeps its own record (distill.json)
         return settings
 
     def check_settings(self, saved) -> None:

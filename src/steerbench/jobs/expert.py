@@ -18,6 +18,7 @@ def train_expert(settings: dict, task: str, out_dir: str | Path, demos: str | No
     from ..data.demos import load_demos
     from ..envs.tasks import ACTION_DIMS, ManipulationEnv, obs_key_dims
     from ..experts.bundle import CheckpointLoader
+    from ..experts.distill import distill_expert
     from ..experts.train import (ExpertTrainer, expert_job_from_settings, measure_selection, select_checkpoints,
                                  write_selection)
     from ..provenance import provenance
@@ -38,9 +39,10 @@ def train_expert(settings: dict, task: str, out_dir: str | Path, demos: str | No
     transitions = load_demos(demos, obs_dims=obs_key_dims(task), action_dim=ACTION_DIMS[job.env.action_mode])
     log(f"[expert {task}] {transitions.num_episodes} demos ({len(transitions)} transitions) from {demos}")
     rows = ExpertTrainer(env, transitions, job.experts, out_dir, log=log).run()
+    loader = CheckpointLoader(out_dir, job.env, job.experts)
+    rows = distill_expert(out_dir, rows, loader, loader.template, env, job.experts, log=log)
     record = {"task": task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts),
               "demos": demo_provenance(demos), **provenance()}
-    selection = measure_selection(select_checkpoints(rows), CheckpointLoader(out_dir, job.env, job.experts), env,
-                                  job.experts, log=log)
+    selection = measure_selection(select_checkpoints(rows), loader, env, job.experts, log=log)
     write_selection(out_dir, {**selection, "run": record})
     return selection

@@ -1,0 +1,78 @@
+"""Distilling an expert's best checkpoints into one actor (experts/distill.py), on the point mass."""
+
+import csv
+import json
+import shutil
+
+import pytest
+
+from point_mass import PointMassEnv, point_mass_demos
+from steerbench.experts.bundle import load_agent
+from steerbench.experts.distill import DistillConfig, distill_expert, teacher_steps
+from steerbench.experts.train import ExpertTrainer
+
+from conftest import quiet, tiny_config
+
+
+def test_teachers_are_the_best_checkpoints_best_first_the_later_among_ties():
+    rows = [{"step": 0, "success_rate": 0.0}, {"step": 10, "success_rate": 0.8}, {"step": 20, "success_rate": 0.5},
+            {"step": 30, "success_rate": 0.8}]
+    assert teacher_steps(rows, 2) == [30, 10]
+    assert teacher_steps(rows, 9) == [30, 10, 20, 0]
+
+
+def test_collection_seeds_overlapping_the_evaluation_or_test_seeds_are_refused():
+    with pytest.raises(ValueError, match=r"experts.distill.seed: collection episodes 100010.. overlap the evaluation"):
+        tiny_config(distill=DistillConfig(teachers=1, seed=100_010))
+    with pytest.raises(ValueError, match=r"experts.distill.seed: collection episodes .* overlap the test"):
+        tiny_config(distill=DistillConfig(teachers=1, seed=199_990, episodes=20))
+    tiny_config(distill=DistillConfig(teachers=0, seed=100_010))  # off: nothing to collect, nothing to check
+    with pytest.raises(ValueError, match="experts.distill.teachers: expected a non-negative integer"):
+        DistillConfig(teachers=-1)
+
+
+def test_distillation_does_not_stop_a_finished_run_from_resuming(tmp_path):
+    ExpertTrainer(PointMassEnv(), point_mass_demos(1), tiny_config(total_steps=100, eval_every=100), tmp_path,
+                  log=quiet).run()
+    with_distill = tiny_config(total_steps=100, eval_every=100, distill=DistillConfig(teachers=2))
+    ExpertTrainer(PointMassEnv(), point_mass_demos(1), with_distill, tmp_path, log=quiet).run()  # no settings error
+
+
+@pytest.mark.slow
+def test_the_student_joins_the_checkpoints_and_a_rerun_reuses_it(trained_point_mass, tmp_path):
+    trained, rows = trained_point_mass
+    out = tmp_path / "expert"
+    shutil.copytree(trained, out)
+    config = tiny_config(total_steps=4000, distill=DistillConfig(teachers=2, episodes=12, bc_steps=300,
+                                                                 dagger_rounds=1, dagger_bc_steps=100))
+    env = PointMassEnv()
+    template = ExpertTrainer(env, point_mass_demos(1), config, tmp_path / "unused", log=quiet).agent
+    load = lambda relative: load_agent(out / relative, template)  # noqa: E731
+
+    extended = distill_expert(out, rows, load, template, env, config, log=quiet)
+
+    record = json.loads((out / "distill.json").read_text())
+    assert record["teachers"] == teacher_steps(rows, 2)
+    solved = sum(record["solved_by_teacher"].values())
+    assert solved + record["unsolved_seeds"] == 12 and solved > 0
+    assert [r["round"] for r in record["dagger"]] == [1]
+    assert 0.0 <= record["dagger"][0]["student_success_before_refit"] <= 1.0
+    # its step counts every env step of training and of the distillation's episodes (12 seeds up to 30 steps
+    # per teacher tried, then the student's round)
+    student = extended[-1]
+    assert extended[:-1] == rows
+    assert student["step"] == rows[-1]["step"] + record["env_steps"] and record["env_steps"] >= 12
+    assert (out / f"checkpoints/step_{student['step']}.msgpack").is_file()
+    assert 0.0 <= student["success_rate"] <= 1.0
+    with open(out / "eval.csv") as handle:
+        table = list(csv.DictReader(handle))
+    assert [int(r["step"]) for r in table] == [r["step"] for r in extended]
+
+    # a rerun with the same settings reuses the student instead of distilling again
+    def refuse(*_):
+        raise AssertionError("distilled again")
+
+    messages = []
+    again = distill_expert(out, rows, refuse, template, env, config, log=messages.append)
+    assert again[-1]["step"] == student["step"] and again[-1]["success_rate"] == student["success_rate"]
+    assert any("reusing the student" in m for m in messages)
