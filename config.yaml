@@ -74,6 +74,9 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   bc_select_episodes: 20 # seeded episodes per rollout check of the clone
   bc_select_seed: 150000 # selection episode j resets with bc_select_seed + j (disjoint from evaluation and test)
   critic_warmup_steps: 0 # env steps after start_training in which only the critic learns (keeps a BC actor intact)
+  pi_h_select_episodes: 0  # more episodes for each checkpoint inside pi_h's band on the evaluation seeds; pi_h is then
+                           # chosen on the pooled rate (on 50 episodes a 58 % checkpoint played 48 % on the test seeds); 0: off
+  pi_h_select_seed: 250000 # pi_h selection episode j resets with this + j (disjoint from evaluation, selection and test)
   distill:               # after training, one actor fitted to what the best checkpoints do between them (Square's
                          # checkpoints fail on different initial states: docs/expert_recipes.md); it joins eval.csv as
                          # one more checkpoint, at the env steps of training plus those the distillation played

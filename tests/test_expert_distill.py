@@ -76,3 +76,30 @@ def test_the_student_joins_the_checkpoints_and_a_rerun_reuses_it(trained_point_m
     again = distill_expert(out, rows, refuse, template, env, config, log=messages.append)
     assert again[-1]["step"] == student["step"] and again[-1]["success_rate"] == student["success_rate"]
     assert any("reusing the student" in m for m in messages)
+
+
+def test_pi_h_is_chosen_again_on_the_pooled_episodes(monkeypatch):
+    from steerbench.experts import train
+
+    rows = [{"step": 10, "success_rate": 0.58}, {"step": 20, "success_rate": 0.64},
+            {"step": 30, "success_rate": 0.90}, {"step": 40, "success_rate": 0.45}]
+    selection = train.select_checkpoints(rows)
+    assert selection["pi_h"]["step"] == 10  # closest to 60 % on the evaluation seeds alone
+    more = {"checkpoints/step_10.msgpack": 0.38, "checkpoints/step_20.msgpack": 0.60}
+    asked = []
+    monkeypatch.setattr(train, "evaluate", lambda agent, env, episodes, seed: asked.append((agent, episodes, seed))
+                        or {"success_rate": more[agent]})
+    config = tiny_config(eval_episodes=50, pi_h_select_episodes=50, pi_h_select_seed=250_000)
+    chosen = train.remeasure_pi_h(selection, rows, lambda relative: relative, None, config, log=quiet)
+    # only the two in the band play more, on the pi_h selection seeds; step 10 pools to 48 %, out of the band
+    assert asked == [("checkpoints/step_10.msgpack", 50, 250_000), ("checkpoints/step_20.msgpack", 50, 250_000)]
+    assert chosen["pi_h"]["step"] == 20 and chosen["pi_h"]["in_band"]
+    assert chosen["pi_h"]["pooled_success_rate"] == pytest.approx(0.62) and chosen["pi_h"]["pooled_episodes"] == 100
+    assert chosen["pi_star"] == selection["pi_star"]
+    off = tiny_config(pi_h_select_episodes=0)
+    assert train.remeasure_pi_h(selection, rows, lambda relative: relative, None, off, log=quiet) == selection
+
+
+def test_pi_h_selection_seeds_overlapping_the_test_seeds_are_refused():
+    with pytest.raises(ValueError, match=r"experts.pi_h_select_seed: pi_h's selection episodes 200050.. overlap the test"):
+        tiny_config(pi_h_select_episodes=10, pi_h_select_seed=200_050)

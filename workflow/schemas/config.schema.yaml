@@ -168,6 +168,8 @@ $defs:
       bc_select_episodes: {type: integer, minimum: 1}
       bc_select_seed: {type: integer, minimum: 0}
       critic_warmup_steps: {type: integer, minimum: 0}
+      pi_h_select_episodes: {type: integer, minimum: 0}
+      pi_h_select_seed: {type: integer, minimum: 0}
       distill:
         description: after training, one actor distilled from the best checkpoints (experts/distill.py)
         type: object
@@ -355,7 +357,7 @@ properties:
       - {$ref: "#/$defs/experts"}
       - required: [total_steps, random_steps, start_training, eval_every, eval_episodes, eval_seed,
                    rise_eval_every, rise_from, test_episodes, test_seed, replay_capacity, bc_warmstart_steps, bc_lr, bc_select_every, bc_select_episodes, bc_select_seed,
-                   critic_warmup_steps, distill, log_every, seed, sac]
+                   critic_warmup_steps, pi_h_select_episodes, pi_h_select_seed, distill, log_every, seed, sac]
   humans:
     allOf:
       - {$ref: "#/$defs/humans"}

@@ -93,6 +93,11 @@ class ExpertConfig:
     bc_select_episodes: int = 20
     bc_select_seed: int = 150_000
     critic_warmup_steps: int = 0  # env steps after start_training with critic-only updates (actor frozen)
+    # pi_h's candidates (the checkpoints inside the band on the evaluation seeds) each play pi_h_select_episodes
+    # more episodes (pi_h_select_seed + j) and pi_h is chosen on the pooled rate: on 50 episodes a 58 %
+    # checkpoint can play 48 % on the test seeds (Square, R10b); 0: chosen on the evaluation seeds alone
+    pi_h_select_episodes: int = 0
+    pi_h_select_seed: int = 250_000
     distill: DistillConfig = field(default_factory=DistillConfig)  # after training: one actor from the best few
     log_every: int = 1_000
     seed: int = 0
@@ -103,7 +108,8 @@ class ExpertConfig:
                      "bc_select_episodes"):
             if getattr(self, name) < 1:
                 raise ValueError(f"experts.{name}: expected a positive integer, got {getattr(self, name)}")
-        for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps", "bc_select_every"):
+        for name in ("random_steps", "start_training", "bc_warmstart_steps", "critic_warmup_steps", "bc_select_every",
+                     "pi_h_select_episodes"):
             if getattr(self, name) < 0:
                 raise ValueError(f"experts.{name}: expected a non-negative integer, got {getattr(self, name)}")
         if self.bc_select_every > self.bc_warmstart_steps:
@@ -115,10 +121,16 @@ class ExpertConfig:
         if seed_ranges_overlap(self.eval_seed, self.eval_episodes, self.test_seed, self.test_episodes):
             raise ValueError(f"experts.test_seed: test episodes {self.test_seed}.. overlap the evaluation episodes "
                              f"{self.eval_seed}..{self.eval_seed + self.eval_episodes - 1}")
+        ranges = [("evaluation", self.eval_seed, self.eval_episodes), ("test", self.test_seed, self.test_episodes)]
+        if self.bc_select_every > 0:
+            ranges.append(("selection", self.bc_select_seed, self.bc_select_episodes))
+        if self.pi_h_select_episodes > 0:
+            for name, first, count in ranges:
+                if seed_ranges_overlap(self.pi_h_select_seed, self.pi_h_select_episodes, first, count):
+                    raise ValueError(f"experts.pi_h_select_seed: pi_h's selection episodes {self.pi_h_select_seed}.. "
+                                     f"overlap the {name} episodes {first}..{first + count - 1}")
+            ranges.append(("pi_h selection", self.pi_h_select_seed, self.pi_h_select_episodes))
         if self.distill.teachers > 0:
-            ranges = [("evaluation", self.eval_seed, self.eval_episodes), ("test", self.test_seed, self.test_episodes)]
-            if self.bc_select_every > 0:
-                ranges.append(("selection", self.bc_select_seed, self.bc_select_episodes))
             for name, first, count in ranges:
                 if seed_ranges_overlap(self.distill.seed, self.distill.episodes, first, count):
                     raise ValueError(f"experts.distill.seed: collection episodes {self.distill.seed}.. overlap "
@@ -292,7 +304,8 @@ class ExpertTrainer(InteractiveLoop):
         """The settings a resume must share with the saved run (the budget may grow)."""
         settings = dataclasses.asdict(config)
         settings.pop("total_steps")
-        settings.pop("distill")  # it starts after training and keeps its own record (distill.json)
+        for after_training in ("distill", "pi_h_select_episodes", "pi_h_select_seed"):
+            settings.pop(after_training)  # they act on the finished run's checkpoints
         return settings
 
     def check_settings(self, saved) -> None:
@@ -441,6 +454,39 @@ def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = (0.5, 
         }
 
     return {"pi_star": entry(best), "pi_h": {**entry(human), "in_band": bool(in_band), "note": note}}
+
+
+def remeasure_pi_h(selection: dict, eval_rows: list[dict], load_agent: Callable[[str], SACAgent], env,
+                   config: ExpertConfig, band: tuple[float, float] = (0.5, 0.7), log: Callable = print) -> dict:
+    """``selection`` with pi_h chosen again on more episodes (``config.pi_h_select_episodes``; 0: unchanged).
+
+    Every checkpoint inside ``band`` on the evaluation seeds plays the pi_h selection episodes; pi_h is the one
+    whose success pooled over both sets of episodes is closest to the band's middle, among those whose pooled
+    success is inside the band (else among all of them; the earliest among equally close ones).
+    """
+    low, high = band
+    candidates = [row for row in eval_rows if low <= row["success_rate"] <= high]
+    if config.pi_h_select_episodes == 0 or not candidates:
+        return selection
+    middle, n_eval, n_more = (low + high) / 2, config.eval_episodes, config.pi_h_select_episodes
+    pooled = {}
+    for row in candidates:
+        step = int(row["step"])
+        more = evaluate(load_agent(f"checkpoints/step_{step}.msgpack"), env, n_more,
+                        config.pi_h_select_seed)["success_rate"]
+        pooled[step] = (row["success_rate"] * n_eval + more * n_more) / (n_eval + n_more)
+        log(f"[select] pi_h candidate step {step}: {row['success_rate']:.1%} on the evaluation seeds, {more:.1%} on "
+            f"{n_more} more; pooled {pooled[step]:.1%}")
+    inside = [step for step in pooled if low <= pooled[step] <= high]
+    chosen = min(inside or list(pooled), key=lambda step: (abs(pooled[step] - middle), step))
+    rate = next(row["success_rate"] for row in candidates if int(row["step"]) == chosen)
+    return {**selection, "pi_h": {
+        "step": chosen, "checkpoint": f"checkpoints/step_{chosen}.msgpack", "eval_success_rate": float(rate),
+        "pooled_success_rate": float(pooled[chosen]), "pooled_episodes": n_eval + n_more,
+        "in_band": bool(inside),
+        "note": (f"of the checkpoints in [{low}, {high}] on the evaluation seeds, the one closest to {middle:.0%} "
+                 f"over those and {n_more} more episodes (seeds {config.pi_h_select_seed}..)"),
+    }}
 
 
 def measure_selection(selection: dict, load_agent: Callable[[str], SACAgent], env, config: ExpertConfig,

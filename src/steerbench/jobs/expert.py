@@ -19,8 +19,8 @@ def train_expert(settings: dict, task: str, out_dir: str | Path, demos: str | No
     from ..envs.tasks import ACTION_DIMS, ManipulationEnv, obs_key_dims
     from ..experts.bundle import CheckpointLoader
     from ..experts.distill import distill_expert
-    from ..experts.train import (ExpertTrainer, expert_job_from_settings, measure_selection, select_checkpoints,
-                                 write_selection)
+    from ..experts.train import (ExpertTrainer, expert_job_from_settings, measure_selection, remeasure_pi_h,
+                                 select_checkpoints, write_selection)
     from ..provenance import provenance
     from .common import demo_provenance
 
@@ -43,6 +43,7 @@ def train_expert(settings: dict, task: str, out_dir: str | Path, demos: str | No
     rows = distill_expert(out_dir, rows, loader, loader.template, env, job.experts, log=log)
     record = {"task": task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts),
               "demos": demo_provenance(demos), **provenance()}
-    selection = measure_selection(select_checkpoints(rows), loader, env, job.experts, log=log)
+    selection = remeasure_pi_h(select_checkpoints(rows), rows, loader, env, job.experts, log=log)
+    selection = measure_selection(selection, loader, env, job.experts, log=log)
     write_selection(out_dir, {**selection, "run": record})
     return selection
