@@ -351,7 +351,7 @@ scales:
     demos:
       n_episodes: {lift: 25, can: 100, square: 200}  # scripted demos are free; BC on Can needs the 100, Square 200
     experts:
-      total_steps: {lift: 15000, can: 45000, square: 40000}
+      total_steps: {lift: 15000, can: 45000, square: 50000}
       eval_every: 5000
       rise_eval_every: 1000  # evaluate densely through the rise, so pi_h near 60 % exists
       rise_from: 0.1
@@ -360,10 +360,14 @@ scales:
       by_task:
         lift: {rise_eval_every: 250, rise_from: 0.05}  # Lift goes from 0 to 90 % within 2.5k steps
         can: {bc_warmstart_steps: 2000}
-        square: {bc_warmstart_steps: 30000, rise_eval_every: 2500, sac: {bc_weight: 5.0}}
-                         # BC alone: 0 % after 15k steps, 32 % after 30k; with Can's BC weight 1 the cloned policy
-                         # was lost within 2800 steps (run R1, docs/expert_recipes.md): a stronger anchor (R2)
-                         # a Square evaluation costs 2-3 min: a rise every 2500 steps, not 1000
+        square: {bc_warmstart_steps: 30000, critic_warmup_steps: 10000, rise_eval_every: 2500,
+                 pi_h_select_episodes: 100, distill: {teachers: 3, dagger_rounds: 2},
+                 sac: {init_temperature: 1.0e-12, temperature_lr: 1.0e-12, bc_weight: 5.0, bc_rows: batch,
+                       bc_spread: true, target_entropy: -14.0, log_std_max: -2.3}}
+                         # R10 (docs/expert_recipes.md): a 30k-step BC warm start, 10k critic-only steps, BC weight 5
+                         # over the whole actor batch, no entropy term; its checkpoints fail on different initial
+                         # states, so the best 3 are distilled into one actor (2 DAgger rounds), and pi_h is chosen
+                         # on 150 episodes. A Square evaluation costs 2-3 min: a rise every 2500 steps, not 1000
     humans:
       tasks: [lift, can]   # the tasks with a lite expert (Square's did not learn: docs/expert_recipes.md)
       panel: {episodes_per_stage: 6}  # 4 x 6 x 6 = 144 episodes per task: gate differences are small, so more data
