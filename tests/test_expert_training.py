@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from steerbench.agents.sac import SACConfig
+from steerbench.experts.cloning import bc_warmstart
 from point_mass import PointMassEnv, point_mass_demos
 from steerbench.experts.train import (
     ExpertConfig,
     ExpertTrainer,
-    bc_warmstart,
     measure_selection,
     select_checkpoints,
     settings_compatible,

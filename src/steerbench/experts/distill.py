@@ -11,7 +11,7 @@ student made here does what its teachers do between them:
    succeeds; that episode is kept, so each initial state contributes one
    teacher's actions;
 2. **fit** a fresh actor of the expert's shape to those (observation, action)
-   pairs with the warm start's loss (:func:`~steerbench.experts.train.bc_warmstart`),
+   pairs with the warm start's loss (:func:`~steerbench.experts.cloning.bc_warmstart`),
    ``bc_steps`` steps at the warm start's learning rate;
 3. **DAgger** (Ross et al., 2011), ``dagger_rounds`` times: the student plays
    every solved collection seed, each state it visits is labelled with the
@@ -44,6 +44,8 @@ from ..data.replay import ReplayBuffer
 from ..fileio import atomic_write_bytes
 from ..runs.checkpoint import checkpoint_bytes
 from ..runs.evaluation import evaluate
+from .cloning import bc_warmstart
+from .eval_table import EVAL_COLUMNS, write_eval_table
 
 RECORD = "distill.json"
 
@@ -104,8 +106,6 @@ def distill(teachers: dict[int, object], template, env, config, log: Callable = 
     ``config`` is the expert's :class:`~steerbench.experts.train.ExpertConfig`; ``template`` a fresh agent of
     the expert's shape, whose actor the student starts from.
     """
-    from .train import bc_warmstart
-
     settings = config.distill
     order = list(teachers)
     capacity = settings.episodes * env.horizon * (1 + settings.dagger_rounds)
@@ -160,9 +160,6 @@ def distill_expert(out_dir: str | Path, eval_rows: list[dict], load_agent: Calla
     Writes ``checkpoints/step_<n>.msgpack``, ``distill.json`` and ``eval.csv`` in ``out_dir``. Off
     (``eval_rows`` unchanged) when ``config.distill.teachers`` is 0.
     """
-    from .train import EVAL_COLUMNS
-    from ..fileio import atomic_write_csv
-
     settings = config.distill
     if settings.teachers == 0:
         return eval_rows
@@ -176,7 +173,7 @@ def distill_expert(out_dir: str | Path, eval_rows: list[dict], load_agent: Calla
                 and checkpoint is not None and checkpoint.is_file()):
             log(f"[distill] reusing the student in {record_path} (step {record['row']['step']})")
             rows = [*eval_rows, {k: record["row"][k] for k in EVAL_COLUMNS}]
-            atomic_write_csv(out_dir / "eval.csv", rows, EVAL_COLUMNS)  # the trainer rewrote it without the student
+            write_eval_table(out_dir, rows)  # the trainer rewrote it without the student
             return rows
     log(f"[distill] teachers: the checkpoints of steps {steps} (best first)")
     teachers = {step: load_agent(f"checkpoints/step_{step}.msgpack") for step in steps}
@@ -192,5 +189,5 @@ def distill_expert(out_dir: str | Path, eval_rows: list[dict], load_agent: Calla
     record["row"] = {**{k: row[k] for k in EVAL_COLUMNS}, "checkpoint": relative}
     atomic_write_bytes(record_path, (json.dumps(record, indent=2) + "\n").encode())
     rows = [*eval_rows, row]
-    atomic_write_csv(out_dir / "eval.csv", rows, EVAL_COLUMNS)
+    write_eval_table(out_dir, rows)
     return rows

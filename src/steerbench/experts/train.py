@@ -44,7 +44,6 @@ from typing import Callable
 
 import jax
 import numpy as np
-import optax
 
 from ..agents.sac import SACAgent, SACConfig
 from ..algorithms.base import LearnerSpec, SACLearner
@@ -57,9 +56,9 @@ from ..fileio import atomic_write_bytes, atomic_write_csv
 from ..runs.checkpoint import checkpoint_bytes
 from ..runs.evaluation import evaluate
 from ..runs.loop import InteractiveLoop
+from .cloning import bc_warmstart
 from .distill import DistillConfig
-
-EVAL_COLUMNS = ("step", "success_rate", "return", "episode_length", "q_mean", "q_bias", "q_abs_error", "wall_s")
+from .eval_table import write_eval_table
 
 # Training episode i resets with TRAIN_SEED_BASE + seed * 1_000_003 + i: far from
 # the demos' seeds (demos.seed + i), the evaluation seeds (eval_seed + j) and the
@@ -149,38 +148,6 @@ def seed_ranges_overlap(first_a: int, count_a: int, first_b: int, count_b: int) 
 
 
 # -- small pieces ------------------------------------------------------------------
-
-
-def bc_warmstart(
-    agent: SACAgent, demos: ReplayBuffer, steps: int, batch_size: int, lr: float, rng: np.random.Generator, log,
-    select_every: int = 0, score: Callable[[SACAgent], float] | None = None,
-) -> tuple[SACAgent, list[dict]]:
-    """``steps`` behaviour-cloning steps of the actor with Adam at ``lr``; RL then starts with a fresh optimiser.
-
-    With ``select_every`` > 0, ``score`` (the clone's success on the selection episodes) is measured every
-    ``select_every`` steps and at the last, and the clone with the best score is kept (the later among ties).
-    Returns the agent and the measured ``{"bc_step", "success_rate"}`` rows (empty without selection).
-    """
-    if steps == 0:
-        return agent, []
-    rl_optimizer = agent.actor.tx
-    agent = agent.with_actor_optimizer(optax.adam(lr))
-    scores, best_row, best_agent = [], None, None
-    for i in range(steps):
-        agent, info = agent.bc_update(demos.sample(rng, batch_size))
-        if (i + 1) % max(1, steps // 5) == 0:
-            log(f"[bc] step {i + 1}/{steps}: squared error {float(info['bc_squared_error']):.4f}, "
-                f"spread nll {float(info['bc_spread_nll']):.3f}")
-        if select_every and ((i + 1) % select_every == 0 or i + 1 == steps):
-            scores.append({"bc_step": i + 1, "success_rate": float(score(agent))})
-            if best_row is None or scores[-1]["success_rate"] >= best_row["success_rate"]:
-                best_row, best_agent = scores[-1], agent
-            log(f"[bc] step {i + 1}/{steps}: clone success {scores[-1]['success_rate']:.1%} on the selection "
-                f"episodes (best so far {best_row['success_rate']:.1%}, at step {best_row['bc_step']})")
-    if best_agent is not None:
-        agent = best_agent
-        log(f"[bc] kept the clone of step {best_row['bc_step']} ({best_row['success_rate']:.1%})")
-    return agent.with_actor_optimizer(rl_optimizer), scores
 
 
 def settings_compatible(saved, current: dict, defaults: dict) -> bool:
@@ -395,7 +362,7 @@ class ExpertTrainer(InteractiveLoop):
         return path
 
     def write_eval_csv(self) -> None:
-        atomic_write_csv(self.out_dir / "eval.csv", self.rows, EVAL_COLUMNS)
+        write_eval_table(self.out_dir, self.rows)
 
     def progress_line(self, window_start: float, window_steps: int, info: dict) -> None:
         seconds = max(time.perf_counter() - window_start, 1e-9)
