@@ -79,8 +79,8 @@ experts:                 # RLPD experts (pi*, Q*, V*, and the human's corrective
   pi_h_select_seed: 250000 # pi_h selection episode j resets with this + j (disjoint from evaluation, selection and test)
   distill:               # after training, one actor fitted to what the best checkpoints do between them (Square's
                          # checkpoints fail on different initial states: docs/expert_recipes.md); it joins eval.csv as
-                         # one more checkpoint, at the env steps of training plus those the distillation played
-    teachers: 0          # how many of the best checkpoints (by evaluation success) teach; 0: no distillation
+                         # one more candidate (kind: distilled), at the env steps of training plus those it played
+    teachers: 0          # how many of the best checkpoints (by evaluation success, 0 % left out) teach; 0: off
     episodes: 250        # collection seeds: on each, the teachers play best first until one succeeds; that episode is kept
     seed: 300000         # collection episode j resets with seed + j (disjoint from evaluation, selection and test)
     bc_steps: 30000      # fit of a fresh actor to the kept episodes (the warm start's loss and learning rate)

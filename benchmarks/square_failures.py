@@ -9,14 +9,19 @@ the task it reached, read from the simulator, not from the reward:
 3. ``lifted, not over the peg``: never brought its centre within 3 cm of the peg in x and y;
 4. ``over the peg, not down``: was over the peg but never lowered it onto the peg's
    base (robosuite's ``on_peg``: within 3 cm in x and y, less than 5 cm above the table);
-5. ``on the peg, gripper too close``: the nut sat on the peg but the gripper stayed within
-   about 7 cm of it, which robosuite's success check refuses (``r_reach < 0.6``);
+5. ``on the peg, no success``: the nut sat on the peg's base at some step and the episode
+   still did not succeed: the gripper stayed within about 4.2 cm of the nut, which
+   robosuite's success check refuses (it needs ``1 - tanh(10 d) < 0.6``), or the nut left
+   the peg again;
 6. ``success``.
 
 An expert whose failures are mostly in stage 5 needs to learn to let go, one whose failures
 are in stage 1 needs to learn to reach and grasp: they call for different fixes.
 
-    taskset -c 0 python benchmarks/square_failures.py --task square --step 30078 --episodes 100 --out failures.csv
+    taskset -c 0 python benchmarks/square_failures.py --task square --step 30078 --episodes 50 --out failures.csv
+
+The episodes default to the experts' evaluation seeds (100000 + j): an analysis that shapes
+the recipe should not look at the held-out test seeds (200000 + j), which only measure it.
 
 ``--out`` writes one row per episode (seed, stage, steps, the nut's initial yaw and position), to see
 whether the failures share a starting pose.
@@ -35,7 +40,6 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "disable")
 
-import jax  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
@@ -44,7 +48,7 @@ from steerbench.experts.bundle import CheckpointLoader  # noqa: E402
 from steerbench.threads import pin_threads  # noqa: E402
 
 STAGES = ("no grasp", "grasped, not lifted", "lifted, not over the peg", "over the peg, not down",
-          "on the peg, gripper too close", "success")
+          "on the peg, no success", "success")
 LIFT_M = 0.05  # height above the table that counts as lifted
 OVER_PEG_M = 0.03  # robosuite's on_peg tolerance in x and y
 
@@ -77,15 +81,14 @@ def nut_pose(sim_env) -> dict:
     return {"nut_yaw_deg": round(float(yaw), 1), "nut_x": round(float(nut_x), 4), "nut_y": round(float(nut_y), 4)}
 
 
-def play(env, apply, episodes: int, seed: int) -> list[dict]:
+def play(env, agent, episodes: int, seed: int) -> list[dict]:
     rows = []
     for j in range(episodes):
         obs, _ = env.reset(seed=seed + j)
         start_pose = nut_pose(env.sim_env)
         stage, steps = 0, 0
         while True:
-            mean, _ = apply(obs[None])
-            obs, _, terminated, truncated, info = env.step(np.tanh(np.asarray(mean)[0]))
+            obs, _, terminated, truncated, info = env.step(np.asarray(agent.eval_actions(obs[None]))[0])
             steps += 1
             stage = stage_reached(env.sim_env, stage)
             if terminated or truncated:
@@ -101,7 +104,8 @@ def main() -> None:
     CheckpointLoader.add_arguments(parser)  # --task, --expert-dir, --config, --scale
     parser.add_argument("--step", type=int, required=True, help="the checkpoint's env step")
     parser.add_argument("--episodes", type=int, default=50)
-    parser.add_argument("--seed", type=int, default=200000, help="episode j resets with seed + j (the experts' test seeds)")
+    parser.add_argument("--seed", type=int, default=100000,
+                        help="episode j resets with seed + j (default: the experts' evaluation seeds)")
     parser.add_argument("--out", help="a CSV with one row per episode")
     args = parser.parse_args()
     if args.task != "square":
@@ -109,10 +113,9 @@ def main() -> None:
     pin_threads(1)
     loader = CheckpointLoader.from_arguments(args)
     agent = loader(f"checkpoints/step_{args.step}.msgpack")
-    apply = jax.jit(lambda obs: agent.actor.apply_fn({"params": agent.actor.params}, obs))
     env = ManipulationEnv(loader.env)
     start = time.perf_counter()
-    rows = play(env, apply, args.episodes, args.seed)
+    rows = play(env, agent, args.episodes, args.seed)
     counts = collections.Counter(r["stage"] for r in rows)
     print(json.dumps({"task": args.task, "step": args.step, "episodes": args.episodes, "first_seed": args.seed,
                       "stages": {s: counts.get(s, 0) for s in STAGES},

@@ -8,17 +8,70 @@ import pytest
 
 from point_mass import PointMassEnv, point_mass_demos
 from steerbench.experts.bundle import load_agent
-from steerbench.experts.distill import DistillConfig, distill_expert, teacher_steps
+from steerbench.data.expert_eval import EVAL_COLUMNS, read_eval_table, write_eval_table
+from steerbench.errors import InputError
+from steerbench.experts import distill as distill_module
+from steerbench.experts.distill import DistillConfig, distill_expert, reusable_student, teacher_steps
 from steerbench.experts.train import ExpertTrainer
 
 from conftest import quiet, tiny_config
 
 
-def test_teachers_are_the_best_checkpoints_best_first_the_later_among_ties():
+def test_teachers_are_the_best_training_checkpoints_best_first_the_later_among_ties():
     rows = [{"step": 0, "success_rate": 0.0}, {"step": 10, "success_rate": 0.8}, {"step": 20, "success_rate": 0.5},
-            {"step": 30, "success_rate": 0.8}]
+            {"step": 30, "success_rate": 0.8}, {"step": 95, "success_rate": 0.9, "kind": "distilled"}]
     assert teacher_steps(rows, 2) == [30, 10]
-    assert teacher_steps(rows, 9) == [30, 10, 20, 0]
+    assert teacher_steps(rows, 9) == [30, 10, 20]  # neither the 0 % checkpoint nor an earlier student teaches
+
+
+def eval_row(step, success, kind="rl"):
+    return {"step": step, "success_rate": success, "return": success, "episode_length": 30.0, "q_mean": 0.5,
+            "q_bias": 0.1, "q_abs_error": 0.2, "wall_s": float(step), "kind": kind}
+
+
+def test_without_a_successful_checkpoint_or_a_solved_seed_the_rows_stay_the_training_run_s(tmp_path, monkeypatch):
+    config = tiny_config(distill=DistillConfig(teachers=2))
+    never = [eval_row(0, 0.0), eval_row(10, 0.0)]
+    messages = []
+    assert distill_expert(tmp_path, never, None, None, None, config, log=messages.append) == never
+    assert "no training checkpoint has any success" in messages[-1]
+
+    def nothing_solved(*_args, **_kwargs):
+        raise distill_module.NothingSolved("no teacher solved any of the 250 collection seeds")
+
+    monkeypatch.setattr(distill_module, "distill", nothing_solved)
+    rows = [eval_row(0, 0.0), eval_row(10, 0.4)]
+    messages = []
+    assert distill_expert(tmp_path, rows, lambda relative: relative, None, None, config, log=messages.append) == rows
+    assert "only 1 checkpoint(s) with any success, of the 2 teachers" in messages[0]
+    assert "skipped: no teacher solved" in messages[-1] and not (tmp_path / "distill.json").exists()
+
+
+def test_a_student_is_reused_only_if_made_from_the_same_run_settings_and_teachers(tmp_path):
+    made_from = {"after_step": 100, "settings": {"teachers": 2}, "teachers": [90, 60], "teacher_success": [0.8, 0.7]}
+    row = {**eval_row(450, 0.85, "distilled"), "checkpoint": "checkpoints/step_450.msgpack"}
+    record = tmp_path / "distill.json"
+    record.write_text(json.dumps({**made_from, "row": row}))
+    assert reusable_student(record, made_from) is None  # its checkpoint is gone
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "checkpoints/step_450.msgpack").write_bytes(b"")
+    assert reusable_student(record, made_from) == {k: row[k] for k in EVAL_COLUMNS}
+    for changed in ({"after_step": 150}, {"settings": {"teachers": 3}}, {"teachers": [90, 70]},
+                    {"teacher_success": [0.8, 0.6]}):  # a longer run, other settings, other or re-measured teachers
+        assert reusable_student(record, {**made_from, **changed}) is None
+    assert reusable_student(tmp_path / "none.json", made_from) is None
+    record.write_text("{not json")
+    with pytest.raises(InputError, match=r"distill.json: not a distillation record .*delete it to distil again"):
+        reusable_student(record, made_from)
+
+
+def test_the_eval_table_marks_each_row_s_kind_and_reads_older_tables_as_training_rows(tmp_path):
+    write_eval_table(tmp_path, [eval_row(0, 0.0), {k: v for k, v in eval_row(10, 0.5).items() if k != "kind"},
+                                eval_row(40, 0.9, "distilled")])
+    assert list(read_eval_table(tmp_path / "eval.csv")["kind"]) == ["rl", "rl", "distilled"]
+    old = tmp_path / "old.csv"
+    old.write_text("step,success_rate\n0,0.0\n10,0.5\n")
+    assert list(read_eval_table(old)["kind"]) == ["rl", "rl"]
 
 
 def test_collection_seeds_overlapping_the_evaluation_or_test_seeds_are_refused():
@@ -56,17 +109,19 @@ def test_the_student_joins_the_checkpoints_and_a_rerun_reuses_it(trained_point_m
     solved = sum(record["solved_by_teacher"].values())
     assert solved + record["unsolved_seeds"] == 12 and solved > 0
     assert [r["round"] for r in record["dagger"]] == [1]
-    assert 0.0 <= record["dagger"][0]["student_success_before_refit"] <= 1.0
+    assert record["after_step"] == rows[-1]["step"] and record["teacher_success"] == [
+        next(r["success_rate"] for r in rows if r["step"] == step) for step in record["teachers"]]
     # its step counts every env step of training and of the distillation's episodes (12 seeds up to 30 steps
     # per teacher tried, then the student's round)
     student = extended[-1]
     assert extended[:-1] == rows
     assert student["step"] == rows[-1]["step"] + record["env_steps"] and record["env_steps"] >= 12
     assert (out / f"checkpoints/step_{student['step']}.msgpack").is_file()
-    assert 0.0 <= student["success_rate"] <= 1.0
+    assert student["kind"] == "distilled" and record["row"]["success_rate"] == student["success_rate"]
     with open(out / "eval.csv") as handle:
         table = list(csv.DictReader(handle))
     assert [int(r["step"]) for r in table] == [r["step"] for r in extended]
+    assert [r["kind"] for r in table] == ["rl"] * len(rows) + ["distilled"]
 
     # a rerun with the same settings reuses the student instead of distilling again
     def refuse(*_):
@@ -76,6 +131,8 @@ def test_the_student_joins_the_checkpoints_and_a_rerun_reuses_it(trained_point_m
     again = distill_expert(out, rows, refuse, template, env, config, log=messages.append)
     assert again[-1]["step"] == student["step"] and again[-1]["success_rate"] == student["success_rate"]
     assert any("reusing the student" in m for m in messages)
+    with open(out / "eval.csv") as handle:
+        assert [r["kind"] for r in csv.DictReader(handle)] == ["rl"] * len(rows) + ["distilled"]  # not twice
 
 
 def test_pi_h_is_chosen_again_on_the_pooled_episodes(monkeypatch):

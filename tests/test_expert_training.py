@@ -48,7 +48,8 @@ def test_eval_csv_and_checkpoints_are_written(trained_point_mass):
     with open(out / "eval.csv") as handle:
         table = list(csv.DictReader(handle))
     assert list(table[0]) == ["step", "success_rate", "return", "episode_length", "q_mean", "q_bias",
-                              "q_abs_error", "wall_s"]
+                              "q_abs_error", "wall_s", "kind"]
+    assert {row["kind"] for row in table} == {"rl"}
     for row in table:
         assert float(row["q_abs_error"]) >= abs(float(row["q_bias"]))
     assert [int(r["step"]) for r in table] == [r["step"] for r in rows]

@@ -31,9 +31,10 @@ def test_curves_mark_the_selected_checkpoints_and_show_calibration(tmp_path):
 
     folder = tmp_path / "lift"
     folder.mkdir()
-    pd.DataFrame({"step": [0, 10, 20], "success_rate": [0.0, 0.6, 1.0], "q_bias": [0.1, 0.2, -0.05],
-                  "q_abs_error": [0.1, 0.3, 0.1]}).to_csv(folder / "eval.csv", index=False)
-    selection = {"pi_star": {"step": 20, "test_success_rate": 0.97}, "pi_h": {"step": 10, "test_success_rate": 0.55}}
+    pd.DataFrame({"step": [0, 10, 20, 45], "success_rate": [0.0, 0.6, 0.8, 1.0], "q_bias": [0.1, 0.2, -0.05, 0.0],
+                  "q_abs_error": [0.1, 0.3, 0.1, 0.1], "kind": ["rl", "rl", "rl", "distilled"]}).to_csv(
+        folder / "eval.csv", index=False)
+    selection = {"pi_star": {"step": 45, "test_success_rate": 0.97}, "pi_h": {"step": 10, "test_success_rate": 0.55}}
     (folder / "selected.json").write_text(json.dumps(selection))
     paths = {"lift": folder / "eval.csv"}
     import matplotlib.pyplot as plt
@@ -47,8 +48,9 @@ def test_curves_mark_the_selected_checkpoints_and_show_calibration(tmp_path):
         plt.close = original
     top, bottom = captured["fig"].axes[:2]
     labels = [t.get_text() for t in top.get_legend().get_texts()]
-    assert labels == ["evaluation", "pi* (test 97%)", "pi_h (test 55%)"]
-    assert [t.get_text() for t in bottom.get_legend().get_texts()] == ["bias", "mean |error|"]
+    assert labels == ["evaluation", "distilled student", "pi* (test 97%)", "pi_h (test 55%)"]
+    assert list(top.get_lines()[0].get_xdata()) == [0, 10, 20]  # the student is no point of the learning curve
+    assert [t.get_text() for t in bottom.get_legend().get_texts()] == ["bias", "mean |error|", "student's bias"]
 
 
 def made_up_runs(tmp_path):

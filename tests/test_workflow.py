@@ -120,7 +120,7 @@ def test_tiny_expert_run_writes_eval_and_selection(workdir):
     assert result.returncode == 0, result.stderr
     expert = workdir / "results/smoke/experts/lift"
     table = (expert / "eval.csv").read_text().splitlines()
-    assert table[0] == "step,success_rate,return,episode_length,q_mean,q_bias,q_abs_error,wall_s" and len(table) >= 3
+    assert table[0] == "step,success_rate,return,episode_length,q_mean,q_bias,q_abs_error,wall_s,kind" and len(table) >= 3
     selection = json.loads((expert / "selected.json").read_text())
     assert (expert / selection["pi_star"]["checkpoint"]).is_file()
     assert (expert / selection["pi_h"]["checkpoint"]).is_file()

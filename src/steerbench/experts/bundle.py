@@ -22,10 +22,10 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
-import pandas as pd
 
 from ..agents.sac import SACAgent
 from ..config import dataclass_from_mapping, env_block_for_task, expert_block_for_task, load_config_file, resolve_scale
+from ..data.expert_eval import TRAINED, read_eval_table
 from ..envs.tasks import ACTION_DIMS, EnvConfig, obs_key_dims
 from ..runs.checkpoint import agent_from_checkpoint
 from .train import ExpertConfig, expert_job_from_settings
@@ -37,7 +37,8 @@ V_KEY = 0  # fixed PRNG key for those samples
 
 def load_agent(path: Path, template: SACAgent) -> SACAgent:
     if not path.is_file():
-        raise InputError(f"{path}: checkpoint named in selected.json is missing")
+        raise InputError(f"{path}: checkpoint missing; expected a file saved by the expert's training or distillation "
+                         f"(selected.json and eval.csv name checkpoints by step)")
     return agent_from_checkpoint(template, path.read_bytes(), str(path))
 
 
@@ -51,8 +52,13 @@ class CheckpointLoader:
 
     @cached_property
     def template(self) -> SACAgent:
+        """An agent of the checkpoints' shape to load them into (its own initial parameters never show)."""
+        return self.fresh_agent(0)
+
+    def fresh_agent(self, seed: int) -> SACAgent:
+        """A newly initialised agent of the expert's shape, from ``seed``."""
         obs_dim = sum(obs_key_dims(self.env.task).values())
-        return SACAgent.create(0, obs_dim, ACTION_DIMS[self.env.action_mode], self.experts.sac)
+        return SACAgent.create(seed, obs_dim, ACTION_DIMS[self.env.action_mode], self.experts.sac)
 
     def __call__(self, relative: str) -> SACAgent:
         return load_agent(Path(self.expert_dir) / relative, self.template)
@@ -129,11 +135,10 @@ class ExpertBundle:
         """
         if "stages" in self.selection:
             return [dict(stage) for stage in self.selection["stages"]]
-        eval_csv = Path(self.loader.expert_dir) / "eval.csv"
-        rows = pd.read_csv(eval_csv)
-        return [
+        rows = read_eval_table(Path(self.loader.expert_dir) / "eval.csv")
+        return [  # a distilled student is no stage of learning
             {"step": int(r.step), "eval_success_rate": float(r.success_rate), "checkpoint": f"checkpoints/step_{int(r.step)}.msgpack"}
-            for r in rows.itertuples()
+            for r in rows[rows["kind"] == TRAINED].itertuples()
         ]
 
     def load_stage(self, checkpoint: str) -> SACAgent:

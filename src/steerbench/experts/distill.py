@@ -5,8 +5,9 @@ is worse everywhere: R10b's 20.2k and 30.1k actors fail on almost disjoint
 test episodes and between them solve 99 of 100 (docs/expert_recipes.md). The
 student made here does what its teachers do between them:
 
-1. **collect**: the ``teachers`` checkpoints with the best evaluation success
-   (best first, the later among ties) play each collection seed
+1. **collect**: the ``teachers`` checkpoints of the training run with the best
+   evaluation success (best first, the later among ties; a checkpoint at 0 %
+   teaches nothing and is left out) play each collection seed
    (``seed + j``, disjoint from every other seed range) in that order until one
    succeeds; that episode is kept, so each initial state contributes one
    teacher's actions;
@@ -18,15 +19,20 @@ student made here does what its teachers do between them:
    action of the teacher that solved that seed, the pairs join the data and the
    student is fitted ``dagger_bc_steps`` more steps, so that it learns to come
    back from its own drift;
-4. the student keeps the best teacher's critic (its Q* calibration on the
-   student is measured with every other checkpoint's).
+4. the student keeps the best teacher's critic, so that if the selection
+   makes the student pi*, Q* is that teacher's critic judging the student's
+   actions; the student's evaluation row reports that critic's calibration on
+   the student's own episodes, as every checkpoint's row does for its own.
 
 The student is saved as ``checkpoints/step_<n>.msgpack`` with ``n`` the env
 steps of training plus every env step the distillation played, evaluated on
-the evaluation seeds like any checkpoint, and appended to ``eval.csv``; the
-selection then treats it as one more checkpoint. Its record
-(``distill.json``: teachers, seeds solved, data size, each DAgger round's
-success) lets a rerun reuse it.
+the evaluation seeds like any checkpoint, and appended to ``eval.csv`` as a
+``distilled`` row (not a point of the learning curve); the selection then
+treats it as one more candidate. Its record (``distill.json``: the training
+run's last step, the teachers and their success, seeds solved, data size,
+each DAgger round's success) lets a rerun reuse it, and only while all of that
+still matches. If no teacher solves a collection seed there is no student: the
+job logs it and goes on with the training run's checkpoints.
 """
 
 from __future__ import annotations
@@ -40,12 +46,13 @@ from typing import Callable
 
 import numpy as np
 
+from ..data.expert_eval import DISTILLED, EVAL_COLUMNS, TRAINED, write_eval_table
 from ..data.replay import ReplayBuffer
+from ..errors import InputError
 from ..fileio import atomic_write_bytes
 from ..runs.checkpoint import checkpoint_bytes
 from ..runs.evaluation import evaluate
 from .cloning import bc_warmstart
-from .eval_table import EVAL_COLUMNS, write_eval_table
 
 RECORD = "distill.json"
 
@@ -70,9 +77,15 @@ class DistillConfig:
                 raise ValueError(f"experts.distill.{name}: expected a positive integer, got {getattr(self, name)}")
 
 
+class NothingSolved(RuntimeError):
+    """No teacher solved any collection seed, so there is nothing to distil."""
+
+
 def teacher_steps(eval_rows: list[dict], count: int) -> list[int]:
-    """The steps of the ``count`` best checkpoints by evaluation success, best first (the later among ties)."""
-    ranked = sorted(eval_rows, key=lambda row: (row["success_rate"], row["step"]), reverse=True)
+    """The steps of the (at most) ``count`` best training checkpoints by evaluation success, best first (the later
+    among ties); checkpoints at 0 % are left out."""
+    trained = [row for row in eval_rows if (row.get("kind") or TRAINED) == TRAINED and row["success_rate"] > 0]
+    ranked = sorted(trained, key=lambda row: (row["success_rate"], row["step"]), reverse=True)
     return [int(row["step"]) for row in ranked[:count]]
 
 
@@ -124,7 +137,8 @@ def distill(teachers: dict[int, object], template, env, config, log: Callable = 
             log(f"[distill] collected {j + 1}/{settings.episodes} seeds: {len(teacher_of)} solved by a teacher, "
                 f"{len(data)} transitions, {time.perf_counter() - start:.0f} s")
     if not teacher_of:
-        raise RuntimeError(f"distill: no teacher ({order}) solved any of the {settings.episodes} collection seeds")
+        raise NothingSolved(f"no teacher (the checkpoints of steps {order}) solved any of the {settings.episodes} "
+                            f"collection seeds {settings.seed}..{settings.seed + settings.episodes - 1}")
 
     rng = np.random.default_rng(config.seed)
     student, _ = bc_warmstart(template, data, settings.bc_steps, config.sac.batch_size, config.bc_lr, rng, log)
@@ -142,8 +156,7 @@ def distill(teachers: dict[int, object], template, env, config, log: Callable = 
                        "transitions": len(data)})
         log(f"[distill] DAgger round {round_ + 1}: the student solved {np.mean(wins):.1%} of the solved collection "
             f"seeds before this round's fit; {len(data)} transitions")
-    best = teachers[order[0]]
-    student = student.replace(critic=best.critic, target_critic_params=best.target_critic_params)
+    student = student.replace(critic=teachers[order[0]].critic)  # checkpoints keep no target critic
     record = {
         "settings": dataclasses.asdict(settings), "teachers": order,
         "solved_by_teacher": {str(step): sum(t == step for t in teacher_of.values()) for step in order},
@@ -155,39 +168,68 @@ def distill(teachers: dict[int, object], template, env, config, log: Callable = 
 
 def distill_expert(out_dir: str | Path, eval_rows: list[dict], load_agent: Callable[[str], object], template, env,
                    config, log: Callable = print) -> list[dict]:
-    """``eval_rows`` with the student's evaluation appended (made, or reused from ``distill.json``).
+    """``eval_rows`` (the training run's) with the student's evaluation appended (made, or reused from
+    ``distill.json``), or unchanged when distillation is off (``config.distill.teachers`` 0) or had nothing
+    to learn from.
 
-    Writes ``checkpoints/step_<n>.msgpack``, ``distill.json`` and ``eval.csv`` in ``out_dir``. Off
-    (``eval_rows`` unchanged) when ``config.distill.teachers`` is 0.
+    Writes ``checkpoints/step_<n>.msgpack``, ``distill.json`` and ``eval.csv`` in ``out_dir``. ``template`` is
+    a fresh agent of the expert's shape (seeded with the expert's seed), whose actor the student starts from.
     """
     settings = config.distill
     if settings.teachers == 0:
         return eval_rows
     out_dir = Path(out_dir)
     steps = teacher_steps(eval_rows, settings.teachers)
+    if not steps:
+        log("[distill] skipped: no training checkpoint has any success on the evaluation seeds")
+        return eval_rows
+    if len(steps) < settings.teachers:
+        log(f"[distill] only {len(steps)} checkpoint(s) with any success, of the {settings.teachers} teachers asked "
+            f"for (experts.distill.teachers)")
+    success = {int(row["step"]): float(row["success_rate"]) for row in eval_rows}
+    trained = [int(row["step"]) for row in eval_rows if (row.get("kind") or TRAINED) == TRAINED]
+    made_from = {"after_step": max(trained), "settings": dataclasses.asdict(settings),
+                 "teachers": steps, "teacher_success": [success[step] for step in steps]}
     record_path = out_dir / RECORD
-    if record_path.is_file():
-        record = json.loads(record_path.read_text())
-        checkpoint = out_dir / record["row"]["checkpoint"] if "row" in record else None
-        if (record.get("settings") == dataclasses.asdict(settings) and record.get("teachers") == steps
-                and checkpoint is not None and checkpoint.is_file()):
-            log(f"[distill] reusing the student in {record_path} (step {record['row']['step']})")
-            rows = [*eval_rows, {k: record["row"][k] for k in EVAL_COLUMNS}]
-            write_eval_table(out_dir, rows)  # the trainer rewrote it without the student
-            return rows
+    reused = reusable_student(record_path, made_from)
+    if reused is not None:
+        log(f"[distill] reusing the student in {record_path} (step {reused['step']})")
+        rows = [*eval_rows, reused]
+        write_eval_table(out_dir, rows)  # the trainer rewrote it without the student
+        return rows
     log(f"[distill] teachers: the checkpoints of steps {steps} (best first)")
     teachers = {step: load_agent(f"checkpoints/step_{step}.msgpack") for step in steps}
-    student, record = distill(teachers, template, env, config, log)
-    step = max(int(row["step"]) for row in eval_rows) + record["env_steps"]
+    try:
+        student, record = distill(teachers, template, env, config, log)
+    except NothingSolved as error:
+        log(f"[distill] skipped: {error}; the selection uses the training checkpoints alone")
+        return eval_rows
+    step = made_from["after_step"] + record["env_steps"]
     relative = f"checkpoints/step_{step}.msgpack"
     atomic_write_bytes(out_dir / relative, checkpoint_bytes(student))
     result = evaluate(student, env, config.eval_episodes, config.eval_seed)
     row = {"step": step, **{k: float(v) for k, v in result.items()},
-           "wall_s": round(max(float(r["wall_s"]) for r in eval_rows) + record["wall_s"], 2)}
+           "wall_s": round(max(float(r["wall_s"]) for r in eval_rows) + record["wall_s"], 2), "kind": DISTILLED}
     log(f"[distill] the student (step {step}): success {result['success_rate']:.1%} over {config.eval_episodes} "
         f"evaluation episodes, Q bias {result['q_bias']:+.3f} under the best teacher's critic")
-    record["row"] = {**{k: row[k] for k in EVAL_COLUMNS}, "checkpoint": relative}
+    record = {**made_from, **record, "row": {**{k: row[k] for k in EVAL_COLUMNS}, "checkpoint": relative}}
     atomic_write_bytes(record_path, (json.dumps(record, indent=2) + "\n").encode())
     rows = [*eval_rows, row]
     write_eval_table(out_dir, rows)
     return rows
+
+
+def reusable_student(record_path: Path, made_from: dict) -> dict | None:
+    """The student's ``eval.csv`` row from ``record_path`` if it was made from the same training run, settings and
+    teachers (``made_from``) and its checkpoint is still there; None otherwise (distil again)."""
+    if not record_path.is_file():
+        return None
+    try:
+        record = json.loads(record_path.read_text())
+        row, checkpoint = {k: record["row"][k] for k in EVAL_COLUMNS}, record["row"]["checkpoint"]
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise InputError(f"{record_path}: not a distillation record ({type(error).__name__}: {error}); delete it "
+                         f"to distil again") from None
+    if any(record.get(key) != value for key, value in made_from.items()):
+        return None
+    return row if (record_path.parent / checkpoint).is_file() else None

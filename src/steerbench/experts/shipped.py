@@ -27,6 +27,7 @@ import shutil
 from pathlib import Path
 from typing import Callable
 
+from ..data.expert_eval import TRAINED
 from ..errors import InputError
 from ..fileio import atomic_write_bytes
 from ..runs.checkpoint import agent_from_checkpoint, checkpoint_bytes
@@ -67,7 +68,8 @@ def ship_expert(trained_dir: str | Path, shipped_dir: str | Path, load_agent: Ca
     with open(trained_dir / "eval.csv") as handle:
         rows = list(csv.DictReader(handle))
     full = {selection["pi_star"]["step"], selection["pi_h"]["step"]}
-    stages = pick_stages(rows, sorted(full), count)
+    # the other stages spread over the learning curve; a distilled student is only shipped as pi* or pi_h
+    stages = pick_stages([row for row in rows if (row.get("kind") or TRAINED) == TRAINED], sorted(full), count)
     if shipped_dir.exists():
         shutil.rmtree(shipped_dir)
     (shipped_dir / "checkpoints").mkdir(parents=True)

@@ -49,6 +49,7 @@ from ..agents.sac import SACAgent, SACConfig
 from ..algorithms.base import LearnerSpec, SACLearner
 from ..config import job_from_settings
 from ..data.demos import TransitionDataset
+from ..data.expert_eval import TRAINED, write_eval_table
 from ..data.replay import ReplayBuffer
 from ..envs.tasks import EnvConfig
 from ..errors import InputError
@@ -58,7 +59,6 @@ from ..runs.evaluation import evaluate
 from ..runs.loop import InteractiveLoop
 from .cloning import bc_warmstart
 from .distill import DistillConfig
-from .eval_table import write_eval_table
 
 # Training episode i resets with TRAIN_SEED_BASE + seed * 1_000_003 + i: far from
 # the demos' seeds (demos.seed + i), the evaluation seeds (eval_seed + j) and the
@@ -317,7 +317,7 @@ class ExpertTrainer(InteractiveLoop):
     def record_evaluation(self) -> None:
         result = evaluate(self.agent, self.env, self.config.eval_episodes, self.config.eval_seed)
         self.save_policy()
-        row = {"step": self.step, **result, "wall_s": round(self.timer.elapsed, 2)}
+        row = {"step": self.step, **result, "wall_s": round(self.timer.elapsed, 2), "kind": TRAINED}
         self.rows.append(row)
         self.write_eval_csv()
         # the next multiple of the spacing, so that curves of different runs share their x values

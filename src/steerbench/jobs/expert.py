@@ -40,7 +40,7 @@ def train_expert(settings: dict, task: str, out_dir: str | Path, demos: str | No
     log(f"[expert {task}] {transitions.num_episodes} demos ({len(transitions)} transitions) from {demos}")
     rows = ExpertTrainer(env, transitions, job.experts, out_dir, log=log).run()
     loader = CheckpointLoader(out_dir, job.env, job.experts)
-    rows = distill_expert(out_dir, rows, loader, loader.template, env, job.experts, log=log)
+    rows = distill_expert(out_dir, rows, loader, loader.fresh_agent(job.experts.seed), env, job.experts, log=log)
     record = {"task": task, "env": to_jsonable(job.env), "experts": to_jsonable(job.experts),
               "demos": demo_provenance(demos), **provenance()}
     selection = remeasure_pi_h(select_checkpoints(rows), rows, loader, env, job.experts, log=log)

@@ -4,7 +4,8 @@ Top row: evaluation success, with the 50-70 % band from which pi_h is taken,
 and the selected pi* and pi_h marked (their success on the held-out test seeds
 in the legend).  Bottom row: the critic's calibration over the evaluation
 episodes, the mean of Q(s_t, pi(s_t)) minus the discounted return observed from
-s_t (bias) and its mean absolute value.  Tables without calibration columns
+s_t (bias) and its mean absolute value.  A distilled student (``kind``
+``distilled`` in ``eval.csv``) is a marker apart from the curve.  Tables without calibration columns
 (older runs) show the top row only.
 """
 
@@ -17,6 +18,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from .common import footnote, save_figure
+from ..data.expert_eval import DISTILLED, TRAINED, read_eval_table
 from ..errors import InputError
 
 REQUIRED_COLUMNS = ("step", "success_rate")
@@ -27,7 +29,7 @@ def read_eval_tables(paths: dict[str, str | Path]) -> pd.DataFrame:
     """Tidy table (task, step, success_rate, ...) from each task's eval.csv."""
     frames = []
     for task, path in paths.items():
-        table = pd.read_csv(path)
+        table = read_eval_table(path)
         missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
         if missing:
             raise InputError(f"{path}: missing column(s) {missing}; expected an expert eval.csv")
@@ -58,6 +60,8 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
                        selections: dict[str, dict] | None = None) -> list[Path]:
     """Write ``<out_stem>.pdf`` and ``.png``; the footnote names the scale and the data's origin."""
     selections = selections or {}
+    if "kind" not in table.columns:  # a table made without read_eval_tables: training rows only
+        table = table.assign(kind=TRAINED)
     tasks = list(dict.fromkeys(table["task"]))
     calibrated = all(c in table.columns for c in CALIBRATION_COLUMNS) and table["q_bias"].notna().any()
     rows_n = 2 if calibrated else 1
@@ -65,9 +69,13 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
                              sharex="col", squeeze=False)
     for column, task in enumerate(tasks):
         rows = table[table["task"] == task]
+        curve, students = rows[rows["kind"] == TRAINED], rows[rows["kind"] == DISTILLED]
         ax = axes[0][column]
         ax.axhspan(0.5, 0.7, color="grey", alpha=0.15, lw=0)
-        ax.plot(rows["step"], rows["success_rate"], marker="o", markersize=3, color="C0", label="evaluation")
+        ax.plot(curve["step"], curve["success_rate"], marker="o", markersize=3, color="C0", label="evaluation")
+        if not students.empty:  # drawn at the env steps of training and distillation, apart from the curve
+            ax.plot(students["step"], students["success_rate"], linestyle="none", marker="s", markersize=6,
+                    color="C5", label="distilled student")
         if task in selections:
             _mark(ax, rows, selections[task]["pi_star"], "pi*", {"marker": "*", "markersize": 13, "color": "C3"})
             _mark(ax, rows, selections[task]["pi_h"], "pi_h", {"marker": "D", "markersize": 7, "color": "C2"})
@@ -79,8 +87,11 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
         if calibrated:
             cal = axes[1][column]
             cal.axhline(0, color="grey", lw=0.6)
-            cal.plot(rows["step"], rows["q_bias"], marker="o", markersize=3, color="C1", label="bias")
-            cal.plot(rows["step"], rows["q_abs_error"], marker="s", markersize=3, color="C4", label="mean |error|")
+            cal.plot(curve["step"], curve["q_bias"], marker="o", markersize=3, color="C1", label="bias")
+            cal.plot(curve["step"], curve["q_abs_error"], marker="s", markersize=3, color="C4", label="mean |error|")
+            if not students.empty:
+                cal.plot(students["step"], students["q_bias"], linestyle="none", marker="s", markersize=6, color="C5",
+                         label="student's bias")
             cal.legend(frameon=False, fontsize=7)
             if column == 0:
                 cal.set_ylabel("Q(s,pi(s)) - observed return")
