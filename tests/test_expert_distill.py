@@ -153,6 +153,11 @@ def test_pi_h_is_chosen_again_on_the_pooled_episodes(monkeypatch):
     assert chosen["pi_h"]["step"] == 20 and chosen["pi_h"]["in_band"]
     assert chosen["pi_h"]["pooled_success_rate"] == pytest.approx(0.62) and chosen["pi_h"]["pooled_episodes"] == 100
     assert chosen["pi_star"] == selection["pi_star"]
+    # neither stays inside over the pooled episodes: the closer to 60 % is taken, and the record says so
+    more.update({"checkpoints/step_10.msgpack": 0.20, "checkpoints/step_20.msgpack": 0.90})
+    outside = train.remeasure_pi_h(selection, rows, lambda relative: relative, None, config, log=quiet)
+    assert outside["pi_h"]["step"] == 20 and outside["pi_h"]["pooled_success_rate"] == pytest.approx(0.77)
+    assert not outside["pi_h"]["in_band"] and "none stayed inside [0.5, 0.7]" in outside["pi_h"]["note"]
     off = tiny_config(pi_h_select_episodes=0)
     assert train.remeasure_pi_h(selection, rows, lambda relative: relative, None, off, log=quiet) == selection
 

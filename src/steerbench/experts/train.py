@@ -391,8 +391,19 @@ class ExpertTrainer(InteractiveLoop):
 
 # -- selection ----------------------------------------------------------------------------
 
+PI_H_BAND = (0.5, 0.7)  # pi_h succeeds about 60 % of the time: good enough to help, bad enough to need help
 
-def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = (0.5, 0.7)) -> dict:
+
+def closest_to_middle(rates: dict[int, float], band: tuple[float, float]) -> tuple[int, bool]:
+    """The step whose rate is closest to the middle of ``band``, among those inside it where any is (the earliest
+    among equally close ones), and whether it is inside."""
+    low, high = band
+    inside = [step for step, rate in rates.items() if low <= rate <= high]
+    middle = (low + high) / 2
+    return min(inside or list(rates), key=lambda step: (abs(rates[step] - middle), step)), bool(inside)
+
+
+def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = PI_H_BAND) -> dict:
     """pi* = the best checkpoint (latest among ties); pi_h = the one closest to the band's middle.
 
     pi_h is taken inside ``band`` where a checkpoint falls in it (the earliest
@@ -405,9 +416,8 @@ def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = (0.5, 
     best = max(eval_rows, key=lambda row: (row["success_rate"], row["step"]))
     low, high = band
     middle = (low + high) / 2
-    in_band = [row for row in eval_rows if low <= row["success_rate"] <= high]
-    candidates = in_band or eval_rows
-    human = min(candidates, key=lambda row: (abs(row["success_rate"] - middle), row["step"]))
+    step, in_band = closest_to_middle({int(row["step"]): row["success_rate"] for row in eval_rows}, band)
+    human = next(row for row in eval_rows if int(row["step"]) == step)
     if in_band:
         note = f"checkpoint closest to {middle:.0%} success among those in [{low}, {high}]"
     else:
@@ -424,7 +434,7 @@ def select_checkpoints(eval_rows: list[dict], band: tuple[float, float] = (0.5, 
 
 
 def remeasure_pi_h(selection: dict, eval_rows: list[dict], load_agent: Callable[[str], SACAgent], env,
-                   config: ExpertConfig, band: tuple[float, float] = (0.5, 0.7), log: Callable = print) -> dict:
+                   config: ExpertConfig, band: tuple[float, float] = PI_H_BAND, log: Callable = print) -> dict:
     """``selection`` with pi_h chosen again on more episodes (``config.pi_h_select_episodes``; 0: unchanged).
 
     Every checkpoint inside ``band`` on the evaluation seeds plays the pi_h selection episodes; pi_h is the one
@@ -444,15 +454,16 @@ def remeasure_pi_h(selection: dict, eval_rows: list[dict], load_agent: Callable[
         pooled[step] = (row["success_rate"] * n_eval + more * n_more) / (n_eval + n_more)
         log(f"[select] pi_h candidate step {step}: {row['success_rate']:.1%} on the evaluation seeds, {more:.1%} on "
             f"{n_more} more; pooled {pooled[step]:.1%}")
-    inside = [step for step in pooled if low <= pooled[step] <= high]
-    chosen = min(inside or list(pooled), key=lambda step: (abs(pooled[step] - middle), step))
+    chosen, inside = closest_to_middle(pooled, band)
     rate = next(row["success_rate"] for row in candidates if int(row["step"]) == chosen)
+    note = (f"of the checkpoints in [{low}, {high}] on the evaluation seeds, the one closest to {middle:.0%} over "
+            f"those and {n_more} more episodes (seeds {config.pi_h_select_seed}..)")
+    if not inside:
+        note += f"; none stayed inside [{low}, {high}] over the pooled episodes"
     return {**selection, "pi_h": {
         "step": chosen, "checkpoint": f"checkpoints/step_{chosen}.msgpack", "eval_success_rate": float(rate),
-        "pooled_success_rate": float(pooled[chosen]), "pooled_episodes": n_eval + n_more,
-        "in_band": bool(inside),
-        "note": (f"of the checkpoints in [{low}, {high}] on the evaluation seeds, the one closest to {middle:.0%} "
-                 f"over those and {n_more} more episodes (seeds {config.pi_h_select_seed}..)"),
+        "pooled_success_rate": float(pooled[chosen]), "pooled_episodes": n_eval + n_more, "in_band": inside,
+        "note": note,
     }}
 
 
