@@ -165,3 +165,12 @@ def test_pi_h_is_chosen_again_on_the_pooled_episodes(monkeypatch):
 def test_pi_h_selection_seeds_overlapping_the_test_seeds_are_refused():
     with pytest.raises(ValueError, match=r"experts.pi_h_select_seed: pi_h's selection episodes 200050.. overlap the test"):
         tiny_config(pi_h_select_episodes=10, pi_h_select_seed=200_050)
+
+
+def test_collection_seeds_overlapping_pi_h_s_or_the_clone_s_selection_seeds_are_refused():
+    with pytest.raises(ValueError, match=r"experts.distill.seed: collection episodes 250005.. overlap the pi_h's "
+                                         r"selection episodes 250000..250009"):
+        tiny_config(pi_h_select_episodes=10, distill=DistillConfig(teachers=1, seed=250_005))
+    with pytest.raises(ValueError, match=r"experts.distill.seed: collection episodes 150000.. overlap the selection"):
+        tiny_config(bc_warmstart_steps=4, bc_select_every=2, distill=DistillConfig(teachers=1, seed=150_000))
+    tiny_config(pi_h_select_episodes=0, distill=DistillConfig(teachers=1, seed=250_005))  # pi_h's selection off

@@ -117,29 +117,29 @@ class ExpertConfig:
         if self.rise_eval_every is not None and not 1 <= self.rise_eval_every <= self.eval_every:
             raise ValueError(f"experts.rise_eval_every: expected 1..eval_every ({self.eval_every}) or null, "
                              f"got {self.rise_eval_every}")
-        if seed_ranges_overlap(self.eval_seed, self.eval_episodes, self.test_seed, self.test_episodes):
-            raise ValueError(f"experts.test_seed: test episodes {self.test_seed}.. overlap the evaluation episodes "
-                             f"{self.eval_seed}..{self.eval_seed + self.eval_episodes - 1}")
-        ranges = [("evaluation", self.eval_seed, self.eval_episodes), ("test", self.test_seed, self.test_episodes)]
-        if self.bc_select_every > 0:
-            ranges.append(("selection", self.bc_select_seed, self.bc_select_episodes))
-        if self.pi_h_select_episodes > 0:
-            for name, first, count in ranges:
-                if seed_ranges_overlap(self.pi_h_select_seed, self.pi_h_select_episodes, first, count):
-                    raise ValueError(f"experts.pi_h_select_seed: pi_h's selection episodes {self.pi_h_select_seed}.. "
-                                     f"overlap the {name} episodes {first}..{first + count - 1}")
-            ranges.append(("pi_h selection", self.pi_h_select_seed, self.pi_h_select_episodes))
-        if self.distill.teachers > 0:
-            for name, first, count in ranges:
-                if seed_ranges_overlap(self.distill.seed, self.distill.episodes, first, count):
-                    raise ValueError(f"experts.distill.seed: collection episodes {self.distill.seed}.. overlap "
-                                     f"the {name} episodes {first}..{first + count - 1}")
-        if self.bc_select_every > 0:
-            for name, first, count in (("evaluation", self.eval_seed, self.eval_episodes),
-                                       ("test", self.test_seed, self.test_episodes)):
-                if seed_ranges_overlap(self.bc_select_seed, self.bc_select_episodes, first, count):
-                    raise ValueError(f"experts.bc_select_seed: selection episodes {self.bc_select_seed}.. overlap "
-                                     f"the {name} episodes {first}..{first + count - 1}")
+        self.check_seed_ranges()
+
+    def check_seed_ranges(self) -> None:
+        """Every set of seeded episodes in use (evaluation, test, the clone's selection, pi_h's selection, the
+        distillation's collection) is disjoint from each one before it: no policy is scored on an episode that
+        chose or taught it."""
+        in_use = [  # field, what its episodes are called, first seed, count, whether the step runs
+            ("eval_seed", "evaluation", self.eval_seed, self.eval_episodes, True),
+            ("test_seed", "test", self.test_seed, self.test_episodes, True),
+            ("bc_select_seed", "selection", self.bc_select_seed, self.bc_select_episodes, self.bc_select_every > 0),
+            ("pi_h_select_seed", "pi_h's selection", self.pi_h_select_seed, self.pi_h_select_episodes,
+             self.pi_h_select_episodes > 0),
+            ("distill.seed", "collection", self.distill.seed, self.distill.episodes, self.distill.teachers > 0),
+        ]
+        earlier = []
+        for field_name, label, first, count, used in in_use:
+            if not used:
+                continue
+            for other, other_first, other_count in earlier:
+                if seed_ranges_overlap(first, count, other_first, other_count):
+                    raise ValueError(f"experts.{field_name}: {label} episodes {first}.. overlap the {other} episodes "
+                                     f"{other_first}..{other_first + other_count - 1}")
+            earlier.append((label, first, count))
 
 
 def seed_ranges_overlap(first_a: int, count_a: int, first_b: int, count_b: int) -> bool:
