@@ -9,10 +9,11 @@ settings given here, and plays the student on the evaluation seeds and on the
 held-out test seeds, without touching the expert's folder.
 
     taskset -c 0 python benchmarks/square_distill.py --task square --teachers 30078,20183,50051 \\
-        --episodes 250 --bc-steps 30000 --dagger 0 --out distilled.msgpack
+        --dagger 0 --out distilled.msgpack
 
-The environment, network and seeds come from ``config.yaml`` at ``--scale`` (lite), as the
-expert rule resolves them; run it from the worktree whose expert it reads.
+The environment, network, seeds and (unless given here) the distillation's settings come from
+``config.yaml`` at ``--scale`` (lite: ``experts.distill``), as the expert rule resolves them;
+run it from the worktree whose expert it reads.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 
 from steerbench.envs.tasks import ManipulationEnv  # noqa: E402
 from steerbench.experts.bundle import CheckpointLoader  # noqa: E402
-from steerbench.experts.distill import DistillConfig, distill  # noqa: E402
+from steerbench.experts.distill import distill  # noqa: E402
 from steerbench.runs.checkpoint import checkpoint_bytes  # noqa: E402
 from steerbench.runs.evaluation import evaluate  # noqa: E402
 from steerbench.threads import pin_threads  # noqa: E402
@@ -38,12 +39,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     CheckpointLoader.add_arguments(parser)  # --task, --expert-dir, --config, --scale
     parser.add_argument("--teachers", required=True, help="checkpoint steps, comma-separated, in the order tried")
-    defaults = DistillConfig()
-    parser.add_argument("--episodes", type=int, default=defaults.episodes, help="collection seeds")
-    parser.add_argument("--collect-seed", type=int, default=defaults.seed)
-    parser.add_argument("--bc-steps", type=int, default=defaults.bc_steps)
-    parser.add_argument("--dagger", type=int, default=0, help="DAgger rounds after the first fit")
-    parser.add_argument("--dagger-bc-steps", type=int, default=defaults.dagger_bc_steps)
+    parser.add_argument("--episodes", type=int, help="collection seeds (default: the config's)")
+    parser.add_argument("--collect-seed", type=int, help="collection episode j resets with this + j (default: the config's)")
+    parser.add_argument("--bc-steps", type=int, help="the student's first fit (default: the config's)")
+    parser.add_argument("--dagger", type=int, help="DAgger rounds after the first fit (default: the config's)")
+    parser.add_argument("--dagger-bc-steps", type=int, help="the fit after each round (default: the config's)")
     parser.add_argument("--eval-episodes", type=int, default=50)
     parser.add_argument("--test-episodes", type=int, default=100)
     parser.add_argument("--out", help="where to write the student's checkpoint")
@@ -51,12 +51,15 @@ def main() -> None:
     pin_threads(1)
     loader = CheckpointLoader.from_arguments(args)
     steps = [int(s) for s in args.teachers.split(",")]
-    settings = DistillConfig(teachers=len(steps), episodes=args.episodes, seed=args.collect_seed,
-                             bc_steps=args.bc_steps, dagger_rounds=args.dagger, dagger_bc_steps=args.dagger_bc_steps)
+    given = {"episodes": args.episodes, "seed": args.collect_seed, "bc_steps": args.bc_steps,
+             "dagger_rounds": args.dagger, "dagger_bc_steps": args.dagger_bc_steps}
+    settings = dataclasses.replace(loader.experts.distill, teachers=len(steps),
+                                   **{k: v for k, v in given.items() if v is not None})
     config = dataclasses.replace(loader.experts, distill=settings)
     env = ManipulationEnv(loader.env)
     teachers = {s: loader(f"checkpoints/step_{s}.msgpack") for s in steps}
-    student, record = distill(teachers, loader.template, env, config, log=lambda line: print(line, flush=True))
+    template = loader.fresh_agent(config.seed)  # the student starts where the rule's would
+    student, record = distill(teachers, template, env, config, log=lambda line: print(line, flush=True))
     if args.out:
         Path(args.out).write_bytes(checkpoint_bytes(student))
     start = time.perf_counter()
