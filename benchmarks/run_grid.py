@@ -27,7 +27,9 @@ After each run the driver prints how long the rest of the queue should take:
 each queued run costs the mean wall time of the runs of its task and algorithm
 shipped so far (their ``run.json``), or of its task where none is.
 
-A run already complete in the worktree, or already shipped in ``--ship-to``,
+A run already complete in the worktree, or already shipped in ``--ship-to``
+(checked again as each run is about to start, so that a second driver at the
+same revision in another worktree can take blocks from the end of the queue),
 costs nothing; a killed run resumes from its ``state.pkl`` on the same
 machine.  Stopping the driver (Ctrl-C, ``kill``)
 stops its runs too; one driver at a time may drive a worktree (a lock in
@@ -181,10 +183,12 @@ def stop(process: subprocess.Popen, grace_s: float = 60.0) -> None:
 
 
 def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll_s: float = 10.0,
-              times: RunTimes | None = None) -> list[str]:
+              times: RunTimes | None = None, skip=None) -> list[str]:
     """Run ``command(target)`` for each target of ``queue``, ``workers`` at a time, and ``ship()`` after each success.
 
     A run has succeeded when its command exits 0 and its target exists.  Returns the targets that failed.
+    ``skip(target)``, asked as each run is about to start, drops a run that is no longer needed (shipped
+    meanwhile by a second driver working through another worktree).
     A ship that fails is reported and the queue goes on (the next ship copies that run too).  With ``times``,
     each report ends with the time the rest should take, and each run that completes adds its own.
     """
@@ -195,6 +199,9 @@ def run_queue(queue: list[str], workdir: Path, workers: int, command, ship, poll
         while pending or running:
             while pending and len(running) < workers:
                 target = pending.pop(0)
+                if skip is not None and skip(target):
+                    print(f"[grid] {Path(target).parent}: shipped meanwhile, not run", flush=True)
+                    continue
                 running[target] = (start(command(target), workdir), time.time())
             time.sleep(poll_s)
             for target, (process, started) in list(running.items()):
@@ -265,7 +272,8 @@ def main(argv: list[str] | None = None) -> int:
                                          "--quiet", "all"),
         ship=lambda: subprocess.run(["steerbench", "ship-runs", f"results/{args.scale}/runs", "--to", ship_to],
                                     cwd=workdir, check=True),
-        times=RunTimes(sorted(Path(ship_to).glob("*/*/*/seed*/run.json"))))
+        times=RunTimes(sorted(Path(ship_to).glob("*/*/*/seed*/run.json"))),
+        skip=lambda target: is_shipped(target, args.scale, Path(ship_to)))
     print(f"[grid] {len(queue) - len(failed)}/{len(queue)} runs complete in "
           f"{(time.time() - started) / 3600:.1f} h", flush=True)
     for target in failed:

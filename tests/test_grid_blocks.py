@@ -63,6 +63,20 @@ def test_the_queue_runs_at_most_workers_at_once_ships_each_success_and_returns_t
     assert launched == queue  # in queue order
 
 
+def test_a_run_shipped_meanwhile_by_another_driver_is_not_started(tmp_path):
+    from run_grid import run_queue
+
+    queue = [f"runs/{name}/metrics.csv" for name in ("a", "b", "c")]
+    launched, asked = [], []
+    script = "import sys, pathlib; t = pathlib.Path(sys.argv[1]); t.parent.mkdir(parents=True); t.write_text('')"
+    failed = run_queue(queue, tmp_path, 1, command=lambda target: launched.append(target) or [sys.executable, "-c",
+                                                                                              script, target],
+                       ship=lambda: None, poll_s=0.05,
+                       skip=lambda target: asked.append(target) or target == "runs/b/metrics.csv")
+    assert failed == [] and asked == queue  # asked as each is about to start
+    assert launched == ["runs/a/metrics.csv", "runs/c/metrics.csv"]
+
+
 def test_the_queue_keeps_block_order_drops_complete_runs_and_puts_killed_runs_first_in_their_block(tmp_path):
     from run_grid import build_queue
 
