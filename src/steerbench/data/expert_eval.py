@@ -26,9 +26,17 @@ def write_eval_table(out_dir: str | Path, rows: list[dict]) -> None:
     atomic_write_csv(Path(out_dir) / "eval.csv", [{"kind": TRAINED, **row} for row in rows], EVAL_COLUMNS)
 
 
+def is_trained(row: dict) -> bool:
+    """Whether an eval.csv row (a dict, as written or as read by ``csv``) is a training checkpoint's."""
+    return (row.get("kind") or TRAINED) == TRAINED
+
+
+def with_kinds(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with ``kind`` filled in (``rl``) where it predates the column."""
+    kinds = table["kind"].fillna(TRAINED) if "kind" in table.columns else TRAINED
+    return table.assign(kind=kinds)
+
+
 def read_eval_table(path: str | Path) -> pd.DataFrame:
     """``eval.csv`` as a table, with ``kind`` filled in (``rl``) where the file predates the column."""
-    table = pd.read_csv(path)
-    if "kind" not in table.columns:
-        table["kind"] = TRAINED
-    return table.assign(kind=table["kind"].fillna(TRAINED))
+    return with_kinds(pd.read_csv(path))

@@ -46,7 +46,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..data.expert_eval import DISTILLED, EVAL_COLUMNS, TRAINED, write_eval_table
+from ..data.expert_eval import DISTILLED, EVAL_COLUMNS, is_trained, write_eval_table
 from ..data.replay import ReplayBuffer
 from ..errors import InputError
 from ..fileio import atomic_write_bytes
@@ -84,7 +84,7 @@ class NothingSolved(RuntimeError):
 def teacher_steps(eval_rows: list[dict], count: int) -> list[int]:
     """The steps of the (at most) ``count`` best training checkpoints by evaluation success, best first (the later
     among ties); checkpoints at 0 % are left out."""
-    trained = [row for row in eval_rows if (row.get("kind") or TRAINED) == TRAINED and row["success_rate"] > 0]
+    trained = [row for row in eval_rows if is_trained(row) and row["success_rate"] > 0]
     ranked = sorted(trained, key=lambda row: (row["success_rate"], row["step"]), reverse=True)
     return [int(row["step"]) for row in ranked[:count]]
 
@@ -187,7 +187,7 @@ def distill_expert(out_dir: str | Path, eval_rows: list[dict], load_agent: Calla
         log(f"[distill] only {len(steps)} checkpoint(s) with any success, of the {settings.teachers} teachers asked "
             f"for (experts.distill.teachers)")
     success = {int(row["step"]): float(row["success_rate"]) for row in eval_rows}
-    trained = [int(row["step"]) for row in eval_rows if (row.get("kind") or TRAINED) == TRAINED]
+    trained = [int(row["step"]) for row in eval_rows if is_trained(row)]
     made_from = {"after_step": max(trained), "settings": dataclasses.asdict(settings),
                  "teachers": steps, "teacher_success": [success[step] for step in steps]}
     record_path = out_dir / RECORD

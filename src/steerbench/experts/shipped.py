@@ -27,7 +27,7 @@ import shutil
 from pathlib import Path
 from typing import Callable
 
-from ..data.expert_eval import TRAINED
+from ..data.expert_eval import is_trained
 from ..errors import InputError
 from ..fileio import atomic_write_bytes
 from ..runs.checkpoint import agent_from_checkpoint, checkpoint_bytes
@@ -69,7 +69,7 @@ def ship_expert(trained_dir: str | Path, shipped_dir: str | Path, load_agent: Ca
         rows = list(csv.DictReader(handle))
     full = {selection["pi_star"]["step"], selection["pi_h"]["step"]}
     # the other stages spread over the learning curve; a distilled student is only shipped as pi* or pi_h
-    stages = pick_stages([row for row in rows if (row.get("kind") or TRAINED) == TRAINED], sorted(full), count)
+    stages = pick_stages([row for row in rows if is_trained(row)], sorted(full), count)
     if shipped_dir.exists():
         shutil.rmtree(shipped_dir)
     (shipped_dir / "checkpoints").mkdir(parents=True)

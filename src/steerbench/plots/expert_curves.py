@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from .common import footnote, save_figure
-from ..data.expert_eval import DISTILLED, TRAINED, read_eval_table
+from ..data.expert_eval import DISTILLED, TRAINED, read_eval_table, with_kinds
 from ..errors import InputError
 
 REQUIRED_COLUMNS = ("step", "success_rate")
@@ -60,8 +60,7 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
                        selections: dict[str, dict] | None = None) -> list[Path]:
     """Write ``<out_stem>.pdf`` and ``.png``; the footnote names the scale and the data's origin."""
     selections = selections or {}
-    if "kind" not in table.columns:  # a table made without read_eval_tables: training rows only
-        table = table.assign(kind=TRAINED)
+    table = with_kinds(table)  # also a table made without read_eval_tables
     tasks = list(dict.fromkeys(table["task"]))
     calibrated = all(c in table.columns for c in CALIBRATION_COLUMNS) and table["q_bias"].notna().any()
     rows_n = 2 if calibrated else 1
