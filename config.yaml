@@ -336,7 +336,8 @@ scales:
   lite:                  # the recipe chosen by experiment (docs/expert_recipes.md); experts ship in experts/lite/
     resources:           # about twice the run times measured on one core (README, "On a cluster")
       demos: {runtime: {lift: 10, can: 20, square: 30}, mem_mb: 4000}      # 25 / 100 / 100 demos at 1-1.6 s each
-      expert: {runtime: {lift: 30, can: 120, square: 300}, mem_mb: 8000}   # measured 12 min (Lift), 60 min (Can)
+      expert: {runtime: {lift: 30, can: 120, square: 420}, mem_mb: 8000}   # measured 12 min (Lift), 60 min (Can),
+                         # about 3.5 h (Square, R14: 110 min of training, 76 of distillation, 25 of selection and test)
       panel: {runtime: 60, mem_mb: 8000}
       human_signals: {runtime: 30, mem_mb: 8000}
       fit_humans: {runtime: 10, mem_mb: 4000}   # under a minute
@@ -369,7 +370,9 @@ scales:
                          # states, so the best 3 are distilled into one actor (2 DAgger rounds), and pi_h is chosen
                          # on 150 episodes. A Square evaluation costs 2-3 min: a rise every 2500 steps, not 1000
     humans:
-      tasks: [lift, can]   # the tasks with a lite expert (Square's did not learn: docs/expert_recipes.md)
+      tasks: [lift, can]   # the tasks whose panel data fit the gates; not Square (its expert shipped later): the fit is
+                         # pooled over these tasks, so adding it would change the human of every shipped run
+                         # (docs/grid_plan.md)
       panel: {episodes_per_stage: 6}  # 4 x 6 x 6 = 144 episodes per task: gate differences are small, so more data
     runs:                # Figs. 5, 7 and 10 and the headline on three tasks, CPU-sized (docs/grid_plan.md);
                          # results ship in shipped/lite/runs/

@@ -9,9 +9,11 @@ from conftest import quiet, tiny_config
 from steerbench.config import to_jsonable
 from point_mass import PointMassEnv
 from steerbench.experts.bundle import load_agent
+from steerbench.data.expert_eval import is_trained, read_eval_table
 from steerbench.experts.shipped import (
     ShippedExpertError,
     binomial_tolerance,
+    eval_rows_with_kinds,
     install_expert,
     pick_stages,
     ship_expert,
@@ -26,6 +28,17 @@ def test_stages_span_the_success_range_and_keep_the_selected_ones():
     assert len(stages) == 6 and {5000, 8000} <= set(stages)
     chosen = sorted(rates[s // 1000] for s in stages)
     assert chosen[0] == 0.0 and chosen[-1] == 1.0 and len(set(chosen)) >= 5  # levels of skill, not all 0 %
+
+
+def test_a_student_distilled_before_the_kind_column_is_marked_from_distill_json(tmp_path):
+    # Square's R14 (written at 2d90661): the student is an unmarked eval.csv row, named by distill.json
+    (tmp_path / "eval.csv").write_text("step,success_rate\n0,0.38\n35202,0.96\n244346,0.66\n")
+    (tmp_path / "distill.json").write_text(json.dumps({"row": {"step": 244346, "success_rate": 0.66}}))
+    rows = eval_rows_with_kinds(tmp_path)
+    assert [is_trained(row) for row in rows] == [True, True, False]
+    assert rows[2]["kind"] == "distilled" and rows[2]["success_rate"] == "0.66"
+    (tmp_path / "distill.json").unlink()  # no record: every row of such a table is a training row
+    assert all(is_trained(row) for row in eval_rows_with_kinds(tmp_path))
 
 
 def test_binomial_tolerance_shrinks_with_episodes_and_allows_a_failure_at_100_percent():
@@ -71,6 +84,7 @@ def test_shipping_keeps_full_selected_checkpoints_and_actor_only_stages(shipped)
     if len(full) < len(stages):  # an actor-only stage is smaller than a stage with its critics
         assert max(sizes[s] for s in sizes if s not in full) < min(sizes[s] for s in full)
     assert json.loads((folder / "selected.json").read_text())["stages"] == stages
+    assert set(read_eval_table(folder / "eval.csv")["kind"]) == {"rl"}  # written with the column
 
 
 def test_install_copies_and_re_verifies_pi_star(shipped):

@@ -2,8 +2,9 @@
 
 ``kind`` says where a row's checkpoint came from: ``rl``, a checkpoint of the training run (its step is
 the env step it was saved at), or ``distilled``, the student of ``steerbench.experts.distill`` (its
-step counts the distillation's env steps too, so it is not a point of the learning curve). Tables
-written before the column existed hold training rows only.
+step counts the distillation's env steps too, so it is not a point of the learning curve). In a table
+written before the column existed every row is a training row, except a student distilled then, which
+shipping marks from the run's ``distill.json`` (``steerbench.experts.shipped``).
 """
 
 from __future__ import annotations

@@ -27,11 +27,12 @@ import shutil
 from pathlib import Path
 from typing import Callable
 
-from ..data.expert_eval import is_trained
+from ..data.expert_eval import DISTILLED, is_trained, write_eval_table
 from ..errors import InputError
 from ..fileio import atomic_write_bytes
 from ..runs.checkpoint import agent_from_checkpoint, checkpoint_bytes
 from ..runs.evaluation import evaluate
+from .distill import RECORD as DISTILL_RECORD
 from .train import ExpertConfig, write_selection
 
 STAGE_COUNT = 6  # checkpoints kept per shipped expert, spanning its learning curve (pi* and pi_h among them)
@@ -65,8 +66,7 @@ def ship_expert(trained_dir: str | Path, shipped_dir: str | Path, load_agent: Ca
     """Copy a trained expert's selection, curve and chosen checkpoints (compactly) into ``shipped_dir``."""
     trained_dir, shipped_dir = Path(trained_dir), Path(shipped_dir)
     selection = json.loads((trained_dir / "selected.json").read_text())
-    with open(trained_dir / "eval.csv") as handle:
-        rows = list(csv.DictReader(handle))
+    rows = eval_rows_with_kinds(trained_dir)
     full = {selection["pi_star"]["step"], selection["pi_h"]["step"]}
     # the other stages spread over the learning curve; a distilled student is only shipped as pi* or pi_h
     stages = pick_stages([row for row in rows if is_trained(row)], sorted(full), count)
@@ -81,9 +81,25 @@ def ship_expert(trained_dir: str | Path, shipped_dir: str | Path, load_agent: Ca
         atomic_write_bytes(shipped_dir / relative, checkpoint_bytes(agent, with_critic=step in full))
         selection["stages"].append({"step": step, "checkpoint": relative, "eval_success_rate": rates[step],
                                     "has_critic": step in full})
-    shutil.copy(trained_dir / "eval.csv", shipped_dir / "eval.csv")
+    write_eval_table(shipped_dir, rows)
     write_selection(shipped_dir, selection)
     return selection
+
+
+def eval_rows_with_kinds(trained_dir: Path) -> list[dict]:
+    """``eval.csv``'s rows, each with its ``kind``.
+
+    A run whose distillation was written before ``eval.csv`` had the column (Square's R14, at
+    ``2d90661``) holds the student as an unmarked row; its ``distill.json`` names the student's step,
+    so that row is marked ``distilled`` here rather than shipped as a point of the learning curve.
+    """
+    with open(trained_dir / "eval.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    record = trained_dir / DISTILL_RECORD
+    if rows and "kind" not in rows[0] and record.exists():
+        student = int(json.loads(record.read_text())["row"]["step"])
+        rows = [{**row, "kind": DISTILLED} if int(row["step"]) == student else row for row in rows]
+    return rows
 
 
 def binomial_tolerance(recorded: float, episodes: int, z: float = 3.0) -> float:
