@@ -48,8 +48,10 @@ def test_curves_mark_the_selected_checkpoints_and_show_calibration(tmp_path):
         plt.close = original
     top, bottom = captured["fig"].axes[:2]
     labels = [t.get_text() for t in top.get_legend().get_texts()]
-    assert labels == ["evaluation", "distilled student", "pi* (test 97%)", "pi_h (test 55%)"]
+    assert labels == ["evaluation", "distilled student (45 env steps)", "pi* (test 97%)", "pi_h (test 55%)"]
     assert list(top.get_lines()[0].get_xdata()) == [0, 10, 20]  # the student is no point of the learning curve
+    # drawn just right of the curve's end (20 + 8 % of its span), not at its own step; pi*, the student, with it
+    assert list(top.get_lines()[1].get_xdata()) == [pytest.approx(21.6)] == list(top.get_lines()[2].get_xdata())
     assert [t.get_text() for t in bottom.get_legend().get_texts()] == ["bias", "mean |error|", "student's bias"]
 
 

@@ -5,8 +5,10 @@ and the selected pi* and pi_h marked (their success on the held-out test seeds
 in the legend).  Bottom row: the critic's calibration over the evaluation
 episodes, the mean of Q(s_t, pi(s_t)) minus the discounted return observed from
 s_t (bias) and its mean absolute value.  A distilled student (``kind``
-``distilled`` in ``eval.csv``) is a marker apart from the curve.  Tables without calibration columns
-(older runs) show the top row only.
+``distilled`` in ``eval.csv``) is a marker just right of the curve's end, its env steps (training's
+and the distillation's, Square's 244k against 50k of training) in the legend: at its own step it
+would squeeze the curve into the left fifth of the axis.  Tables without calibration columns (older
+runs) show the top row only.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from ..errors import InputError
 
 REQUIRED_COLUMNS = ("step", "success_rate")
 CALIBRATION_COLUMNS = ("q_bias", "q_abs_error")
+STUDENT_GAP = 0.08  # a student sits this fraction of the training curve's span right of its end
 
 
 def read_eval_tables(paths: dict[str, str | Path]) -> pd.DataFrame:
@@ -47,13 +50,21 @@ def read_selections(paths: dict[str, str | Path]) -> dict[str, dict]:
     return selections
 
 
+def with_drawn_steps(rows: pd.DataFrame) -> pd.DataFrame:
+    """One task's rows with ``x``, where each is drawn: its step, or for a student just past the curve's end."""
+    trained = rows.loc[rows["kind"] == TRAINED, "step"]
+    end = trained.max() if not trained.empty else 0
+    student_x = end + STUDENT_GAP * max(end - (trained.min() if not trained.empty else 0), 1)
+    return rows.assign(x=rows["step"].where(rows["kind"] == TRAINED, student_x))
+
+
 def _mark(ax, rows: pd.DataFrame, entry: dict, label: str, style: dict) -> None:
     at = rows[rows["step"] == entry["step"]]
     if at.empty:
         return
     test = entry.get("test_success_rate")
     suffix = f" (test {test:.0%})" if test is not None else ""
-    ax.plot(at["step"], at["success_rate"], linestyle="none", label=f"{label}{suffix}", **style)
+    ax.plot(at["x"], at["success_rate"], linestyle="none", label=f"{label}{suffix}", **style)
 
 
 def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
@@ -67,29 +78,30 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
     fig, axes = plt.subplots(rows_n, len(tasks), figsize=(3.6 * len(tasks), 2.8 * rows_n + 0.4),
                              sharex="col", squeeze=False)
     for column, task in enumerate(tasks):
-        rows = table[table["task"] == task]
+        rows = with_drawn_steps(table[table["task"] == task])
         curve, students = rows[rows["kind"] == TRAINED], rows[rows["kind"] == DISTILLED]
         ax = axes[0][column]
         ax.axhspan(0.5, 0.7, color="grey", alpha=0.15, lw=0)
-        ax.plot(curve["step"], curve["success_rate"], marker="o", markersize=3, color="C0", label="evaluation")
-        if not students.empty:  # drawn at the env steps of training and distillation, apart from the curve
-            ax.plot(students["step"], students["success_rate"], linestyle="none", marker="s", markersize=6,
-                    color="C5", label="distilled student")
+        ax.plot(curve["x"], curve["success_rate"], marker="o", markersize=3, color="C0", label="evaluation")
+        if not students.empty:
+            steps = ", ".join(f"{int(step):,}" for step in students["step"])
+            ax.plot(students["x"], students["success_rate"], linestyle="none", marker="s", markersize=6,
+                    color="C5", label=f"distilled student ({steps} env steps)")
         if task in selections:
             _mark(ax, rows, selections[task]["pi_star"], "pi*", {"marker": "*", "markersize": 13, "color": "C3"})
             _mark(ax, rows, selections[task]["pi_h"], "pi_h", {"marker": "D", "markersize": 7, "color": "C2"})
         ax.set_title(task)
         ax.set_ylim(-0.02, 1.05)
-        ax.legend(frameon=False, fontsize=7, loc="upper left")
+        ax.legend(frameon=False, fontsize=7, loc="lower right")  # the curves rise: their lower right is empty
         if column == 0:
             ax.set_ylabel("success rate")
         if calibrated:
             cal = axes[1][column]
             cal.axhline(0, color="grey", lw=0.6)
-            cal.plot(curve["step"], curve["q_bias"], marker="o", markersize=3, color="C1", label="bias")
-            cal.plot(curve["step"], curve["q_abs_error"], marker="s", markersize=3, color="C4", label="mean |error|")
+            cal.plot(curve["x"], curve["q_bias"], marker="o", markersize=3, color="C1", label="bias")
+            cal.plot(curve["x"], curve["q_abs_error"], marker="s", markersize=3, color="C4", label="mean |error|")
             if not students.empty:
-                cal.plot(students["step"], students["q_bias"], linestyle="none", marker="s", markersize=6, color="C5",
+                cal.plot(students["x"], students["q_bias"], linestyle="none", marker="s", markersize=6, color="C5",
                          label="student's bias")
             cal.legend(frameon=False, fontsize=7)
             if column == 0:
