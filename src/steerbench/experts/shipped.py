@@ -87,7 +87,7 @@ def ship_expert(trained_dir: str | Path, shipped_dir: str | Path, load_agent: Ca
 
 
 def eval_rows_with_kinds(trained_dir: Path) -> list[dict]:
-    """``eval.csv``'s rows, each with its ``kind``.
+    """``eval.csv``'s rows, a distilled student marked as such (a row without ``kind`` is a training row).
 
     A run whose distillation was written before ``eval.csv`` had the column (Square's R14, at
     ``2d90661``) holds the student as an unmarked row; its ``distill.json`` names the student's step,
