@@ -30,6 +30,19 @@ def test_stages_span_the_success_range_and_keep_the_selected_ones():
     assert chosen[0] == 0.0 and chosen[-1] == 1.0 and len(set(chosen)) >= 5  # levels of skill, not all 0 %
 
 
+def test_a_long_plateau_takes_one_stage_and_every_level_of_skill_gets_one():
+    # Square's lite curve: the clone's 38 % for five checkpoints, then 62-96 %; pi_h 12652, pi* 35202
+    curve = {0: 0.38, 2631: 0.38, 5009: 0.38, 7588: 0.38, 10252: 0.38, 12652: 0.62, 15377: 0.66, 17799: 0.08,
+             20050: 0.8, 25136: 0.74, 30104: 0.88, 35202: 0.96, 40315: 0.9, 45199: 0.72, 50261: 0.84}
+    rows = [{"step": step, "success_rate": rate} for step, rate in curve.items()]
+    stages = pick_stages(rows, keep=[12652, 35202], count=6)
+    assert len(stages) == 6 and {12652, 35202} <= set(stages)
+    assert sum(curve[s] == 0.38 for s in stages) == 1  # one checkpoint of the plateau, not two
+    assert 0.08 in {curve[s] for s in stages} and 0.8 in {curve[s] for s in stages}  # both ends of the range
+    flat = [{"step": step, "success_rate": 0.5} for step in range(4)]  # a single level: still count stages
+    assert pick_stages(flat, keep=[3], count=3) == [0, 1, 3]
+
+
 def test_a_student_distilled_before_the_kind_column_is_marked_from_distill_json(tmp_path):
     # Square's R14 (written at 2d90661): the student is an unmarked eval.csv row, named by distill.json
     (tmp_path / "eval.csv").write_text("step,success_rate\n0,0.38\n35202,0.96\n244346,0.66\n")

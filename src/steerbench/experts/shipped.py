@@ -47,18 +47,33 @@ def pick_stages(eval_rows: list[dict], keep: list[int], count: int = STAGE_COUNT
 
     Spread by success rather than by step, so that a curve that sits at 0 % for
     most of training and then jumps still gives policies at several levels of skill.
+    A level of skill that a kept checkpoint already shows (within half the spacing
+    of the levels) takes no second checkpoint, and a checkpoint whose success rate
+    one already chosen has is taken only when no other is left: Square's curve sits
+    at the clone's 38 % for its first 10k steps, and six checkpoints there would
+    leave the levels near 80 % without one.
     """
     steps = [int(row["step"]) for row in eval_rows]
-    chosen = list(dict.fromkeys(int(k) for k in keep))
     rates = {int(row["step"]): float(row["success_rate"]) for row in eval_rows}
-    targets = [i / max(1, count - 1) for i in range(count)]
-    for target in targets:
+    chosen = list(dict.fromkeys(int(k) for k in keep))
+    half_spacing = 0.5 / max(1, count - 1)
+
+    def unchosen() -> list[int]:
+        seen = {rates[s] for s in chosen if s in rates}
+        fresh = [s for s in steps if s not in chosen and rates[s] not in seen]
+        return fresh or [s for s in steps if s not in chosen]
+
+    for target in (i / max(1, count - 1) for i in range(count)):
         if len(chosen) >= count:
             break
-        candidates = [s for s in steps if s not in chosen]
-        if not candidates:
-            break
-        chosen.append(min(candidates, key=lambda s: (abs(rates[s] - target), s)))
+        if any(abs(rates[s] - target) <= half_spacing for s in chosen if s in rates):
+            continue
+        if candidates := unchosen():
+            chosen.append(min(candidates, key=lambda s: (abs(rates[s] - target), s)))
+    # Fewer distinct levels than targets: fill with the checkpoints farthest in success from those chosen.
+    while len(chosen) < count and (candidates := unchosen()):
+        distance = lambda s: min((abs(rates[s] - rates[c]) for c in chosen if c in rates), default=1.0)  # noqa: E731
+        chosen.append(min(candidates, key=lambda s: (-distance(s), s)))
     return sorted(chosen)
 
 
