@@ -127,3 +127,15 @@ def test_jobs_share_a_gpu_without_preallocating_its_memory_unless_the_user_says_
     monkeypatch.setenv("XLA_PYTHON_CLIENT_ALLOCATOR", "bfc")  # the user's own choice
     settings = share_accelerator()
     assert settings == {"XLA_PYTHON_CLIENT_PREALLOCATE": "false", "XLA_PYTHON_CLIENT_ALLOCATOR": "bfc"}
+
+
+def test_run_with_a_person_needs_who_and_a_simulated_human_takes_no_participant(capsys, tmp_path):
+    assert main(run_arguments(tmp_path, **{"--human": "person"})) == 2
+    assert "--human person: say who supervises with --participant" in capsys.readouterr().err
+    assert main(run_arguments(tmp_path, **{"--participant": "P1"})) == 2
+    assert "--participant: only for --human person" in capsys.readouterr().err
+    without_fit = run_arguments(tmp_path)
+    del without_fit[without_fit.index("--fitted"):without_fit.index("--fitted") + 2]
+    assert main(without_fit) == 2
+    assert "--fitted: the human model 'stagnation' needs the fit's fitted.json" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()

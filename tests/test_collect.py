@@ -348,3 +348,43 @@ def test_study_actions_are_padded_for_each_action_mode():
         np.testing.assert_allclose(padded, action)
     with pytest.raises(ValueError, match="action_mode"):
         pad_for_action_mode(study, "joint")
+
+
+@pytest.mark.slow
+def test_a_person_at_a_device_supervises_a_learning_run_live(tmp_path, monkeypatch):
+    import json
+
+    import pandas as pd
+
+    import steerbench.humans.devices as devices
+    import steerbench.jobs.run as run_job
+    from steerbench.config import load_config_file, resolve_scale, run_settings_for
+    from steerbench.data.scripted_demos import demo_job_from_settings, make_demo_file
+    from steerbench.errors import InputError
+
+    script = [QUIET] * 3 + [move(0, 0, 0.5)] * 4  # each training episode: the person pushes up at t = 3..6
+    monkeypatch.setattr(devices, "open_device", lambda kind, env: ScriptedDevice(script))
+    paced = []
+    monkeypatch.setattr(run_job, "person_pacer", lambda env_config: lambda: paced.append(env_config.control_freq))
+    settings = run_settings_for(resolve_scale(load_config_file(ROOT / "config.yaml"), "lite"), "lift", "hg_dagger")
+    settings["runs"].update(total_steps=60, eval_every=30, eval_episodes=1, log_every=30)
+    settings["env"]["horizon"] = 30  # two training episodes
+    demos = tmp_path / "demos.hdf5"
+    make_demo_file(demo_job_from_settings({"env": settings["env"], "demos": {"n_episodes": 1}}), demos, log=lambda *_: None)
+    out = tmp_path / "runs/lift/hg_dagger/person/seed0"
+    person = run_job.PersonAtDevice("P1", "keyboard", release_steps=0, render=False)
+    rows = run_job.learning_run("lift", "hg_dagger", "person", 0, settings, str(demos), str(ROOT / "experts/lite/lift"),
+                                None, str(out), "test", log=lambda *_: None, person=person)  # no fit: no gate
+    assert [row["env_step"] for row in rows] == [0, 30, 60]
+    assert rows[-1]["interventions"] == 2 and rows[-1]["intervention_steps"] == 8  # 4 steps in each episode
+    assert len(paced) == 60  # every training step held to the control rate
+    record = json.loads((out / "run.json").read_text())
+    assert record["human"] == "person"
+    assert {k: record["human_model"][k] for k in ("source", "participant", "device")} == {
+        "source": "collected", "participant": "P1", "device": "keyboard"}
+    log = pd.read_parquet(out / "takeovers.parquet")
+    assert set(log["source"]) == {"collected"} and set(log["participant"]) == {"P1"}
+    assert log.loc[log["intervening"], "t"].tolist() == [3, 4, 5, 6] * 2
+    with pytest.raises(InputError, match="a person at a device is given exactly when the human is 'person'"):
+        run_job.learning_run("lift", "hg_dagger", "stagnation", 0, settings, str(demos), str(ROOT / "experts/lite/lift"),
+                             str(tmp_path / "no_fit.json"), str(tmp_path / "x"), person=person)

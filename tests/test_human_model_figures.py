@@ -195,3 +195,45 @@ def test_fig16_wraps_the_algorithms_into_rows_of_four_panels_per_task(tmp_path, 
                                                  ("STEER", "STEER w/o decay", "HIL", "HG-DAgger", "RLIF")]
     assert all(len(ax.get_lines()) == 2 for ax in shown)  # the reference and the stagnation human in each
     assert [ax.get_ylabel() for ax in shown].count("intervention rate") == 4  # each row's first panel
+
+
+def test_real_peoples_runs_are_the_reference_on_a_task_where_every_algorithm_has_one(tmp_path, drawn):
+    # Lift: people's runs for both algorithms (they replace the panel); Can: HIL's is missing (the panel stays)
+    finals = {("lift", "panel"): {"steer": 0.9, "hil": 0.5}, ("lift", "person"): {"steer": 0.2, "hil": 0.7},
+              ("can", "panel"): {"steer": 0.6, "hil": 0.1}, ("can", "person"): {"steer": 0.3},
+              ("lift", "random"): {"steer": 0.3, "hil": 0.6}, ("can", "random"): {"steer": 0.5, "hil": 0.2}}
+    folders = [write_run(tmp_path, task, a, h, 0, final) for (task, h), per in finals.items()
+               for a, final in per.items()]
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can"))
+    target("table3").render(sources, tmp_path / "table3", "test")
+    table = pd.read_csv(tmp_path / "table3.csv").set_index(["human", "algorithm"])
+    # the reference's mean final over the tasks: Lift the people's, Can the panel's
+    assert table.loc[("panel", "steer"), "final_success"] == pytest.approx((0.2 + 0.6) / 2)
+    assert table.loc[("panel", "hil"), "final_success"] == pytest.approx((0.7 + 0.1) / 2)
+    assert "person" not in table.index.get_level_values("human")
+    page = (tmp_path / "table3.md").read_text()
+    assert "| algorithm | reference (real people: lift; synthetic panel: can) | random |" in page
+    assert ("real people intervening live (collected runs) on lift; the synthetic panel intervening live in the "
+            "loop (not people) on can.") in page
+    assert "Real people's runs left out until every algorithm has one (missing: can: hil)." in page
+    assert "ours real people on lift, the synthetic panel on can" in page
+
+    target("fig6").render(sources, tmp_path / "fig6", "test")
+    lift_steer = [line for line in drawn[-1].axes[0].get_lines() if line.get_label() == "STEER"][0]
+    assert list(lift_steer.get_ydata()) == pytest.approx([0.0, 0.1, 0.2])  # the person's run, not the panel's 0.9
+    footnote = " ".join(t.get_text() for t in drawn[-1].texts).replace("\n", " ")
+    assert "real people (collected runs, live) on lift, the synthetic panel (live) on can" in footnote
+
+
+def test_without_real_peoples_runs_the_reference_is_the_panel_and_the_caption_says_how_to_add_them():
+    from steerbench.plots.reference import ReferenceHumans, resolve_reference
+
+    runs = pd.DataFrame({"task": ["lift"] * 3, "algorithm": ["steer", "hil", "steer"],
+                         "human": ["panel", "panel", "random"], "success_rate": [0.5, 0.4, 0.3]})
+    table, reference = resolve_reference(runs)
+    assert table.equals(runs) and reference == ReferenceHumans(people=(), panel=("lift",))
+    assert reference.label == "reference (synthetic panel)" and "`steerbench run --human person`" in reference.text
+    only_people = runs.assign(human=["person", "person", "random"])
+    table, reference = resolve_reference(only_people)
+    assert list(table["human"]) == ["panel", "panel", "random"] and reference.people == ("lift",)
+    assert reference.label == "reference (real people)" and reference.who == "real people"

@@ -29,7 +29,7 @@ from .config import (
     resolve_scale,
 )
 from .envs.tasks import ACTION_DIMS, TASKS, obs_key_dims
-from .errors import SteerbenchError
+from .errors import InputError, SteerbenchError
 from .jobs.common import load_bundle
 
 
@@ -325,14 +325,30 @@ def cmd_ship_runs(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     """One learning run (``jobs/run.py``): ``--algorithm`` against ``--human`` on ``--task`` with ``--seed``."""
     from .config import run_settings_for
-    from .jobs.run import learning_run
+    from .runs.mixture import PERSON
+    from .humans.devices import DeviceUnavailableError
+    from .jobs.run import PersonAtDevice, learning_run
 
     if args.settings is not None:
         settings = parse_settings(args.settings)
     else:
         settings = run_settings_for(resolve_scale(load_config_file(args.config), args.scale), args.task, args.algorithm)
-    learning_run(args.task, args.algorithm, args.human, args.seed, settings, args.demos, args.expert_dir,
-                 args.fitted, args.out_dir, args.scale_label, log=lambda line: print(line, flush=True))
+    person = None
+    if args.human == PERSON:
+        if not args.participant:
+            raise InputError(f"--human {PERSON}: say who supervises with --participant (a name or id)")
+        person = PersonAtDevice(args.participant, args.device, args.release_steps, render=not args.no_render)
+    elif args.participant:
+        raise InputError(f"--participant: only for --human {PERSON} (a real person at a device)")
+    elif not args.fitted:
+        raise InputError(f"--fitted: the human model {args.human!r} needs the fit's fitted.json")
+    try:
+        learning_run(args.task, args.algorithm, args.human, args.seed, settings, args.demos, args.expert_dir,
+                     args.fitted, args.out_dir, args.scale_label, log=lambda line: print(line, flush=True),
+                     person=person)
+    except DeviceUnavailableError as error:
+        print(f"steerbench run: {error}", file=sys.stderr)
+        return 2
     return 0
 
 
@@ -450,14 +466,20 @@ def build_parser() -> argparse.ArgumentParser:
                         help="runs of the grid not shipped yet (task/algorithm/human/seed<n>), for the caption")
     figure.add_argument("--no-expert", nargs="*", default=[], help="tasks without an expert yet (their panels say so)")
     figure.set_defaults(func=cmd_figure)
-    run = commands.add_parser("run", help="one learning run: an algorithm against a simulated human")
+    run = commands.add_parser("run", help="one learning run: an algorithm against a simulated human or a person")
     _add_settings_arguments(run)
     run.add_argument("--algorithm", required=True, help="registered name (steer, hil, hg_dagger, rlif, ...)")
-    run.add_argument("--human", required=True, help="human model: a gate name, perfect_expert or panel")
+    run.add_argument("--human", required=True,
+                     help="human model: a gate name, perfect_expert or panel; or person (a real person, live)")
+    run.add_argument("--participant", help="--human person: who supervises (a name or id, recorded in run.json)")
+    run.add_argument("--device", default="keyboard", choices=["keyboard", "spacemouse"], help="--human person")
+    run.add_argument("--release-steps", type=int, help="--human person: quiet steps before control returns "
+                     f"(default {RELEASE_STEPS})")
+    run.add_argument("--no-render", action="store_true", help="--human person: no on-screen viewer")
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--demos", required=True, help="the task's demos HDF5 (the offline data)")
     run.add_argument("--expert-dir", required=True, help="the task's expert folder (pi*, Q*, pi_h)")
-    run.add_argument("--fitted", required=True, help="fitted.json of the human models (parameters, lengths)")
+    run.add_argument("--fitted", help="fitted.json of the human models (parameters, lengths); not for a person")
     run.add_argument("--out-dir", required=True)
     run.add_argument("--scale-label", default="", help="the scale, recorded in run.json")
     run.add_argument("--threads", type=int, help="pin to this many cores")

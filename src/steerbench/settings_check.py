@@ -122,9 +122,10 @@ def _human_config(humans: dict):
 
 
 def _check_human(name: str) -> None:
+    from .runs.mixture import PERSON
     from .humans.models import human_model_names
 
-    known = list(human_model_names())
+    known = list(human_model_names()) + [PERSON]  # the simulated models, or a real person live
     if name not in known:
         raise ConfigError(f"human model {name!r}: expected one of {known}")
 

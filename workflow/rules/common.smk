@@ -1,5 +1,6 @@
 # Shared helpers: the resolved scale, target lists and path helpers (wildcard
 # constraints live in the Snakefile: the linter wants rules and functions apart).
+import glob
 import json
 import os
 import sys
@@ -176,6 +177,7 @@ def expert_dir_of(wildcards, input):
 # -- runs: algorithm x human model x task x seed ---------------------------------------
 
 from steerbench.config import run_grid, run_settings_for
+from steerbench.runs.mixture import PERSON  # a real person live in a run: never in the grid
 from steerbench.plots.registry import FIGURES, TABLES, TARGETS  # the one list of figures and tables
 
 RUNS = run_grid(CFG)
@@ -219,6 +221,19 @@ def reproduction_runs(name):
     return paths, [r for r in runs if not os.path.isfile(shipped_run_file(r, file))]
 
 
+def people_runs(name, runs_root):
+    """A reference target's runs with real people (human `person`) under runs_root: made live with
+    `steerbench run --human person`, never by the DAG, so they are found on disk, not asked for."""
+    spec = TARGETS[name]
+    if not spec.shows_reference or spec.reads != "runs":
+        return []
+    found = []
+    for algorithm in spec.algorithms:  # <runs_root>/<task>/<algorithm>/person/seed<n>/<file>
+        found += [path for path in sorted(glob.glob(f"{runs_root}/*/{algorithm}/{PERSON}/seed*/{spec.run_file}"))
+                  if not spec.tasks or path.split("/")[-5] in spec.tasks]
+    return found
+
+
 def target_sources(wildcards):
     """(input files, `steerbench figure` arguments) of a target under its root: figures/ is the reproduction
     (shipped tables at figures.scale), results/<scale>/figures/ this scale's own results."""
@@ -229,9 +244,11 @@ def target_sources(wildcards):
     if reproduction:
         paths, missing = reproduction_runs(wildcards.name)
         runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
+        paths = paths + [p for p in people_runs(wildcards.name, f"shipped/{REPRO}/runs") if p not in paths]
     else:
         runs = figure_runs(wildcards.name, RUNS)
         paths, missing = [f"{run_dir(SCALE, run)}/{TARGETS[wildcards.name].run_file}" for run in runs], []
+        paths += people_runs(wildcards.name, f"{RESULTS}/runs")
     tasks = list(dict.fromkeys(r["task"] for r in runs))
     names = " ".join(f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in missing)
     # a reproduction task with no shipped expert has no runs to wait for: its panels say so

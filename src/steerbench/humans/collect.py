@@ -84,12 +84,25 @@ def _supervised_episode(env, policy, mixture, episode_seed, episode, max_steps, 
 
 def real_time(hz: float) -> StepHook:
     """An ``on_step`` hook that holds the loop to ``hz`` steps per second, so a person can follow and steer."""
+    pace = pacer(hz)
+
+    def wait(episode: int, t: int, step: MixedStep) -> None:
+        pace(after_reset=t == 0)  # the first step of an episode follows a reset: no waiting
+
+    return wait
+
+
+def pacer(hz: float) -> Callable[..., None]:
+    """Call it after every step: it sleeps what is left of ``1 / hz`` s since the previous call.
+
+    A loop slower than ``hz`` (a learner's update on a CPU) is never slowed further.
+    """
     period = 1.0 / hz
     last = [time.perf_counter()]
 
-    def wait(episode: int, t: int, step: MixedStep) -> None:
+    def wait(after_reset: bool = False) -> None:
         remaining = period - (time.perf_counter() - last[0])
-        if remaining > 0 and t > 0:  # the first step of an episode follows a reset: no waiting
+        if remaining > 0 and not after_reset:
             time.sleep(remaining)
         last[0] = time.perf_counter()
 

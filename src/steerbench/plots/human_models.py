@@ -1,9 +1,10 @@
 """The algorithms under each model of the human: Figs. 11, 12, 16 and Table 3.
 
 The paper asks whether a simulated human ranks the algorithms as real people
-do.  Here the *reference* humans are the synthetic panel intervening live in
-the loop (human model ``panel``): real people's runs replace it where they
-exist; every caption says which was used.
+do.  Here the *reference* humans are real people's runs (human ``person``) on a
+task where every algorithm has one, and the synthetic panel intervening live in
+the loop (human model ``panel``) elsewhere (``plots/reference.py``); every
+caption says which was used where.
 
 - Fig. 11: success against env steps, one row of panels per human model
   (a gating model with pi_h correcting), one column per task; Fig. 18 is
@@ -14,13 +15,14 @@ exist; every caption says which was used.
   rank by each (1 = best; ties share the mean rank).
 - Fig. 12: the Spearman correlation between each model's ranking and the
   reference humans' ranking, by final success and by area under the curve.
-- Fig. 16: the intervention rate (share of the last 1000 steps under
-  takeover) against env steps, each simulated model beside the reference.
+- Fig. 16: the intervention rate (share of the last ``runs.rate_window``
+  training steps under takeover) against env steps, each simulated model
+  beside the reference.
 
 Table 3 and Fig. 12 also show the paper's own Table 3 (``PAPER_TABLE3``) and
 the Spearman correlations it implies, beside ours: the paper ranks four
-algorithms under real people and four gating models; our reference is the
-synthetic panel, so the two reference columns measure different humans.
+algorithms under real people and four gating models; where our reference is
+the synthetic panel, the two reference columns measure different humans.
 """
 
 from __future__ import annotations
@@ -34,14 +36,19 @@ import pandas as pd
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
 from .common import finish_figure, markdown_page, note_empty_cell, save_figure, shared_legend
+from .reference import PANEL, ReferenceHumans, resolve_reference
 from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
                          missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
 
-REFERENCE = "panel"
-REFERENCE_TEXT = ("reference humans: the synthetic panel intervening live in the loop (not people; real "
-                  "collected runs replace it where they exist)")
-HUMAN_LABELS = {"panel": "reference (synthetic panel)", "perfect_expert": "perfect expert (pi* corrects)",
-                "stagnation_rates": "stagnation (rates fit)"}
+REFERENCE = PANEL  # the reference humans' key in the tables: the panel, or real people where they have runs
+HUMAN_LABELS = {"perfect_expert": "perfect expert (pi* corrects)", "stagnation_rates": "stagnation (rates fit)"}
+
+
+def human_label(human: str, reference: ReferenceHumans | None = None) -> str:
+    """A human model's name in a legend, row label or column header (the reference's says who it is)."""
+    if human == REFERENCE:
+        return (reference or ReferenceHumans()).label
+    return HUMAN_LABELS.get(human, human)
 
 # The paper's Table 3 (Appendix A.3): the ranks (1 = best) of four algorithms over its two robomimic tasks under
 # real people intervening and under four simulated gating models, as printed.  Its reference column is real
@@ -63,19 +70,24 @@ def paper_rankings() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _shown(target, sources) -> pd.DataFrame:
+def _shown(target, sources) -> tuple[pd.DataFrame, ReferenceHumans | None]:
+    """The runs the target draws, one reference per task (where it shows the reference), and who that is."""
     metrics = read_run_metrics(sources.runs)
-    metrics = metrics[metrics["algorithm"].isin(target.algorithms) & metrics["human"].isin(target.humans)]
+    metrics = metrics[metrics["algorithm"].isin(target.algorithms)]
+    reference = None
+    if REFERENCE in target.humans:
+        metrics, reference = resolve_reference(metrics)
+    metrics = metrics[metrics["human"].isin(target.humans)]
     if metrics.empty:
         raise InputError(f"{target.name}: none of the runs is of {list(target.algorithms)} under {list(target.humans)}")
-    return metrics
+    return metrics, reference
 
 
-def _caption(target, metrics: pd.DataFrame, scale: str, sources, what: str) -> str:
+def _caption(metrics: pd.DataFrame, scale: str, sources, what: str, reference: ReferenceHumans | None) -> str:
     """The footnote: scale and seeds, what is drawn, who the reference humans are (where shown), the missing runs."""
     missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
-    reference = REFERENCE_TEXT + "." if REFERENCE in target.humans else None
-    return " ".join(filter(None, [runs_caption(metrics, scale), what, reference, missing]))
+    said = reference.text if reference else None
+    return " ".join(filter(None, [runs_caption(metrics, scale, reference), what, said, missing]))
 
 
 def _order(names, preferred) -> list[str]:
@@ -84,7 +96,7 @@ def _order(names, preferred) -> list[str]:
 
 def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
     """Success against env steps: a row per human model, a column per task."""
-    metrics = _shown(target, sources)
+    metrics, reference = _shown(target, sources)
     humans = _order(metrics["human"], target.humans)
     tasks = _order(metrics["task"], TASK_ORDER)
     styles = algorithm_styles(metrics)
@@ -97,7 +109,7 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
             ax = axes[i][j]
             drawn = draw_mean_curves(ax, summary, task, target.algorithms, styles, linewidth=1.4, alpha=0.15)
             if not drawn:
-                note_empty_cell(ax, f"no {task} runs under\n{HUMAN_LABELS.get(human, human)}")
+                note_empty_cell(ax, f"no {task} runs under\n{human_label(human, reference)}")
             rows += [{"human": human, "task": task, "algorithm": algorithm, "final": float(curve["mean"].iloc[-1]),
                       "seeds": int(curve["seeds"].iloc[-1])} for algorithm, curve in drawn.items()]
             ax.set_ylim(-0.03, 1.03)
@@ -105,18 +117,18 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
             if i == 0:
                 ax.set_title(task.capitalize())
             if j == 0:
-                ax.set_ylabel(f"{HUMAN_LABELS.get(human, human)}\nsuccess", fontsize=8)
+                ax.set_ylabel(f"{human_label(human, reference)}\nsuccess", fontsize=8)
             if i == len(humans) - 1:
                 ax.set_xlabel("environment steps")
     shared_legend(fig, axes, fontsize=7)
     rows_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
                                    "pi_h correcting).")
-    caption = _caption(target, metrics, scale, sources, rows_text)
+    caption = _caption(metrics, scale, sources, rows_text, reference)
     finish_figure(fig, target.title, caption, right=0.84)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
     lines = ["| human model | task | algorithm | final success | seeds |", "|---|---|---|---|---|"]
-    lines += [f"| {HUMAN_LABELS.get(r['human'], r['human'])} | {r['task']} | {labels.get(r['algorithm'], r['algorithm'])} | "
+    lines += [f"| {human_label(r['human'], reference)} | {r['task']} | {labels.get(r['algorithm'], r['algorithm'])} | "
               f"{r['final']:.2f} | {r['seeds']} |" for r in rows]
     markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
@@ -199,23 +211,25 @@ def spearman(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(rankings, the runs they were made on (tasks and seeds): what the caption's seed counts describe)."""
-    ranked = matched_seeds(ranked_tasks(_shown(target, sources)))
-    return rankings(ranked), ranked
+def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame, ReferenceHumans | None]:
+    """(rankings, the runs they were made on (tasks and seeds): what the caption's seed counts describe,
+    who the reference humans are)."""
+    metrics, reference = _shown(target, sources)
+    ranked = matched_seeds(ranked_tasks(metrics))
+    return rankings(ranked), ranked, reference
 
 
 def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     from ..fileio import atomic_write_text
 
-    table, metrics = _ranked(target, sources)
+    table, metrics, reference = _ranked(target, sources)
     humans = _order(table["human"], target.humans)
     styles = algorithm_styles(metrics)
     labels = algorithm_labels(metrics)
     csv = out_stem.with_suffix(".csv")
     atomic_write_text(csv, table.assign(scale=scale).to_csv(index=False))
     algorithms = _order(table["algorithm"], target.algorithms)
-    header = "| algorithm | " + " | ".join(HUMAN_LABELS.get(h, h) for h in humans) + " |"
+    header = "| algorithm | " + " | ".join(human_label(h, reference) for h in humans) + " |"
     lines = [header, "|---|" + "---|" * len(humans)]
     for algorithm in algorithms:
         cells = []
@@ -228,24 +242,25 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
             seeds = f"{r['seeds']} seed" + ("" if r["seeds"] == 1 else "s")
             cells.append(f"{r['rank_final']:g} ({r['final_success']:.2f}, {seeds}; AUC rank {r['rank_auc']:g})")
         lines.append(f"| {labels.get(algorithm, algorithm)} | " + " | ".join(cells) + " |")
-    lines += ["", *_beside_the_paper(table, labels)]
-    caption = _caption(target, metrics, scale, sources,
+    lines += ["", *_beside_the_paper(table, labels, reference)]
+    caption = _caption(metrics, scale, sources,
                        "Rank by final success (1 = best; the mean final success over tasks and its seed count in "
                        "brackets) and rank by area under the curve, under each human model, over the tasks with runs "
                        f"of every algorithm under every human model ({table['ranked_on'].iloc[0]}) and, per "
                        "algorithm, the seeds it has under every one of them. Beside the paper: our rank among the "
                        "paper's four algorithms, then the paper's rank (its Table 3, over its two robomimic tasks; its "
-                       "reference is real people, ours the synthetic panel); - where our runs are missing.")
+                       f"reference is real people, ours {(reference or ReferenceHumans()).who}); - where our runs are missing.", reference)
     markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
 
 
-def _beside_the_paper(table: pd.DataFrame, labels: dict) -> list[str]:
+def _beside_the_paper(table: pd.DataFrame, labels: dict, reference: ReferenceHumans | None) -> list[str]:
     """Table 3's second part: per paper algorithm and paper column, 'ours / the paper's' rank among its four."""
     humans = list(PAPER_TABLE3)
+    ours = human_label(REFERENCE, reference).removeprefix("reference (").removesuffix(")")
     header = ["**Beside the paper's Table 3** (rank among its four algorithms: ours / the paper's)", "",
-              "| algorithm | " + " | ".join("reference (ours: synthetic panel; the paper: real people)"
-                                          if h == REFERENCE else HUMAN_LABELS.get(h, h) for h in humans) + " |",
+              "| algorithm | " + " | ".join(f"reference (ours: {ours}; the paper: real people)"
+                                          if h == REFERENCE else human_label(h) for h in humans) + " |",
               "|---|" + "---|" * len(humans)]
     ours = table.set_index(["human", "algorithm"])["rank_final_of_paper_four"]
     rows = []
@@ -257,7 +272,7 @@ def _beside_the_paper(table: pd.DataFrame, labels: dict) -> list[str]:
 
 
 def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    table, metrics = _ranked(target, sources)
+    table, metrics, reference = _ranked(target, sources)
     if REFERENCE not in set(table["human"]):
         waiting = [name for name in sources.missing if f"/{REFERENCE}/" in name]
         raise InputError(f"{target.name}: the correlations need the reference humans' runs (human model "
@@ -275,18 +290,18 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     paper_x = [i for i, human in enumerate(humans) if human in papers.index]
     ax.scatter([x[i] - 0.2 for i in paper_x], [papers[humans[i]] for i in paper_x], marker="D", s=22, color="black",
                zorder=3, label="the paper (by success; reference: real people)")
-    ax.set_xticks(x, [HUMAN_LABELS.get(h, h) for h in humans], rotation=30, ha="right", fontsize=8)
+    ax.set_xticks(x, [human_label(h, reference) for h in humans], rotation=30, ha="right", fontsize=8)
     ax.set_ylim(-1.05, 1.05)
     ax.axhline(0, color="black", lw=0.8)
     ax.set_ylabel("Spearman rank correlation\nwith the reference ranking")
     shared_legend(fig, [ax], fontsize=7)  # beside the axes: a negative bar would run under a legend inside
     ax.grid(alpha=0.3, axis="y")
-    caption = _caption(target, metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
+    caption = _caption(metrics, scale, sources, "Each simulated model's ranking of the algorithms against the "
                        f"reference humans' ranking (Table 3), on {table['ranked_on'].iloc[0]}, each algorithm "
                        "on the seeds it has under every human model; an undefined "
                        "correlation (all tied, or fewer than two algorithms in common) is drawn at 0. Diamonds: the "
                        "correlations the paper's Table 3 gives (four algorithms, its two robomimic tasks, real people "
-                       "as the reference).")
+                       "as the reference).", reference)
     finish_figure(fig, target.title, caption)
     written = save_figure(fig, out_stem)
     lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) | the paper (final success) |",
@@ -299,7 +314,7 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
     def paper(human):
         return f"{papers[human]:+.2f}" if human in papers.index else "not in the paper"
 
-    lines += [f"| {HUMAN_LABELS.get(r.human, r.human)} | {r.algorithms} | {shown(r.spearman_final, r.algorithms)} | "
+    lines += [f"| {human_label(r.human, reference)} | {r.algorithms} | {shown(r.spearman_final, r.algorithms)} | "
               f"{shown(r.spearman_auc, r.algorithms)} | {paper(r.human)} |" for r in correlations.itertuples()]
     markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]
@@ -311,7 +326,7 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     The algorithms wrap into rows of at most four panels, one block of rows per task, so that eight algorithms
     on three tasks stay a page tall rather than eight panels tall.
     """
-    metrics = _shown(target, sources)
+    metrics, reference = _shown(target, sources)
     tasks = _order(metrics["task"], TASK_ORDER)
     algorithms = _order(metrics["algorithm"], target.algorithms)
     humans = _order(metrics["human"], target.humans)
@@ -340,7 +355,7 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
                 if curve.empty:
                     continue
                 ax.plot(curve["x"], curve["mean"], color=colour[human], lw=1.4, ls="--" if human == REFERENCE else "-",
-                        label=HUMAN_LABELS.get(human, human))
+                        label=human_label(human, reference))
                 rows.append({"algorithm": algorithm, "task": task, "human": human,
                              "first": float(curve["mean"].iloc[1] if len(curve) > 1 else curve["mean"].iloc[0]),
                              "last": float(curve["mean"].iloc[-1])})
@@ -351,14 +366,16 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
             if k + columns >= len(algorithms):  # the lowest panel of its column in this task's block
                 ax.set_xlabel("environment steps", fontsize=8)
     shared_legend(fig, axes, fontsize=7)
-    caption = _caption(target, metrics, scale, sources, "Intervention rate: the share of the last 1000 training "
-                       "steps under a takeover, at each evaluation; mean over seeds.")
+    windows = sorted(set(metrics["rate_window"].dropna().astype(int)))
+    window = "/".join(str(w) for w in windows) or "rate_window"
+    caption = _caption(metrics, scale, sources, f"Intervention rate: the share of the last {window} training "
+                       "steps under a takeover, at each evaluation; mean over seeds.", reference)
     finish_figure(fig, target.title, caption, right=0.8)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
     lines = ["| algorithm | task | human model | rate at the first evaluation after 0 | rate at the end |",
              "|---|---|---|---|---|"]
-    lines += [f"| {labels.get(r['algorithm'], r['algorithm'])} | {r['task']} | {HUMAN_LABELS.get(r['human'], r['human'])} | "
+    lines += [f"| {labels.get(r['algorithm'], r['algorithm'])} | {r['task']} | {human_label(r['human'], reference)} | "
               f"{r['first']:.3f} | {r['last']:.3f} |" for r in rows]
     markdown = markdown_page(out_stem, target.title, lines, caption)
     return [*written, markdown]

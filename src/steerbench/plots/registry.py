@@ -36,7 +36,9 @@ FIG19_ALGORITHMS = ("rlif", "rlif_task_reward", "steer")
 # the paper's four gating models, two beyond it, and the stagnation gate fitted to the per-stage onset rates
 # instead of the onsets' likelihood (does the ranking depend on how the default human was fitted?)
 GATE_MODELS = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit", "stagnation_rates")
-REFERENCE_HUMANS = "panel"  # the synthetic panel live in the loop; real people's runs where they exist
+# The reference humans' runs: the synthetic panel live in the loop, replaced on a task by real people's runs
+# (human `person`, found on disk: never in the grid) once every algorithm has one there (plots/reference.py).
+REFERENCE_HUMANS = "panel"
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,11 @@ class Target:
     humans: tuple[str, ...] = ()  # or several (the figures that compare human models), in display order
     tasks: tuple[str, ...] = ()  # the tasks shown; empty: every task of the grid
     options: dict = field(default_factory=dict)  # passed to the draw function (value column, axis label, ...)
+
+    @property
+    def shows_reference(self) -> bool:
+        """Whether it shows the reference humans (whose runs may be real people's)."""
+        return REFERENCE_HUMANS in (self.human, *self.humans)
 
     def draws_run(self, run: dict) -> bool:
         """Whether a grid run (a dict with task, algorithm, human, seed) is one this target draws."""
@@ -122,9 +129,8 @@ _TARGETS = (
     Target("fig6", "figure", "runs", "plots.run_curves:render_run_curves",
            "Success rate against environment steps, reference humans in the loop (Fig. 6)",
            "success against env steps with the reference humans intervening live (the paper: real people; "
-           "here the synthetic panel)", ALL_ALGORITHMS, REFERENCE_HUMANS,
-           options={"note": "The paper's Fig. 6 has real people intervening; here the synthetic panel intervenes live "
-                    "(not people)."}),
+           "here real people's runs on a task where every algorithm has one, the synthetic panel elsewhere)",
+           ALL_ALGORITHMS, REFERENCE_HUMANS, options={"note": "The paper's Fig. 6 has real people intervening."}),
     Target("fig11", "figure", "runs", "plots.human_models:render_fig11",
            "Success under each simulated gating model (Fig. 11)",
            "success against env steps of STEER, STEER w/o decay, HG-DAgger and HIL under each gating model",

@@ -23,6 +23,7 @@ from ..errors import InputError
 from ..provenance import RUN_PROTOCOL
 from .common import finish_figure, note_empty_cell, save_figure, shared_legend
 from .paper_table4 import paper_value
+from .reference import PANEL, ReferenceHumans, resolve_reference
 
 RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
@@ -62,6 +63,7 @@ def read_run_metrics(paths) -> pd.DataFrame:
                                    protocol=int(record.get("protocol", 1)) if record else float("nan"),
                                    pi_star_success=_pi_star_success(record),
                                    rl_core=_rl_core(record), budget=_run_protocol(record).get("total_steps"),
+                                   rate_window=_run_protocol(record).get("rate_window"),
                                    label=(record.get("algorithm_style") or {}).get("label") if record else None,
                                    colour=(record.get("algorithm_style") or {}).get("colour") if record else None))
     if not frames:
@@ -269,16 +271,18 @@ def band_coverage_text(seed_counts: list[int], episodes: int | None) -> str:
     return "; ".join(parts)
 
 
-def runs_caption(metrics: pd.DataFrame, scale: str) -> str:
-    """Scale, seeds per curve and the human model(s), for the footnote."""
+def runs_caption(metrics: pd.DataFrame, scale: str, reference: ReferenceHumans | None = None) -> str:
+    """Scale, seeds per curve and the human model(s), for the footnote (``reference``: who the runs of
+    human ``panel`` are, from :func:`~steerbench.plots.reference.resolve_reference`)."""
     seeds = metrics.groupby(["task", "algorithm", "human"])["seed"].nunique()  # a curve: one human model's runs
     names = sorted(set(metrics["human"]))
-    if names == ["panel"]:
-        source = "synthetic panel (live)"
+    reference_source = (reference or ReferenceHumans()).source
+    if names == [PANEL]:
+        source = reference_source
     elif len(names) == 1:
         source = f"simulated human: {names[0]}"
     else:
-        source = "human models: " + ", ".join("synthetic panel (live)" if h == "panel" else h for h in names)
+        source = "human models: " + ", ".join(reference_source if h == PANEL else h for h in names)
     seed_text = f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}"
     episodes = episodes_per_point(metrics)
     coverage = band_coverage_text(sorted({int(n) for n in seeds}), episodes)
@@ -309,10 +313,14 @@ def render_run_curves(target, sources, out_stem: Path, scale: str) -> list[Path]
     from ..fileio import atomic_write_text
 
     metrics = read_run_metrics(sources.runs)
+    reference = None
+    if target.human == PANEL:  # the reference humans: real people's runs where complete, the panel elsewhere
+        metrics, reference = resolve_reference(metrics[metrics["algorithm"].isin(target.algorithms)])
     metrics = metrics[metrics["human"] == target.human]
     missing = [parse_run_name(name) for name in sources.missing]
     options = target.options
-    caption = " ".join(filter(None, [runs_caption(metrics, scale), options.get("note"),
+    caption = " ".join(filter(None, [runs_caption(metrics, scale, reference), options.get("note"),
+                                     reference.text if reference else None,
                                      missing_runs_text(missing, sources.no_expert)]))
     written = plot_run_curves(metrics, out_stem, target.algorithms, target.title, caption,
                               value=options.get("value", "success_rate"), ylabel=options.get("ylabel", "success rate"),

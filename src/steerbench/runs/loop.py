@@ -137,7 +137,7 @@ class InteractiveLoop:
     def __init__(self, env, eval_env, algorithm: Learner, supervisor: Supervisor | None, config,
                  out_dir: str | Path, seed: int = 0, record: dict | None = None, source: str = "simulated human: unnamed",
                  participant: str = "simulated",
-                 log: Callable = print, end_tables: Callable | None = None):
+                 log: Callable = print, end_tables: Callable | None = None, on_step: Callable | None = None):
         self.env, self.eval_env = env, eval_env
         self.algorithm = algorithm
         self.mixture = RolloutMixture(supervisor or NoSupervisor())
@@ -151,6 +151,8 @@ class InteractiveLoop:
         # end_tables(takeover_log, final_policy) -> {file name: DataFrame}: small tables made from the
         # complete run (the takeover points of analysis/takeover_points.py), written before metrics.csv
         self.end_tables = end_tables
+        # on_step(): after every training env step; a person in the loop paces it to real time there
+        self.on_step = on_step
         self.step = 0
         self.episode = 0
         self.takeovers = 0
@@ -346,6 +348,8 @@ class InteractiveLoop:
             routed = self.mixture.step(observation, proposed)
             timer.mark("human")
             next_observation, reward, terminated, truncated, env_info = self.env.step(routed.executed_action)
+            if self.on_step is not None:
+                self.on_step()
             timer.mark("env")
             next_observation = np.asarray(next_observation, np.float32)
             self.algorithm.route(Transition(

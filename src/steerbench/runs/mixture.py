@@ -25,6 +25,11 @@ from typing import Protocol
 
 import numpy as np
 
+# The human of a run whose supervisor is a real person at a keyboard or SpaceMouse, live
+# (`steerbench run --human person`): never simulated, never in the grid; where such runs exist
+# they are the figures' reference humans (plots/reference.py).
+PERSON = "person"
+
 
 @dataclass(frozen=True)
 class Decision:
