@@ -12,7 +12,7 @@ pause other jobs while it runs).  The environment's and the human's cost per
 step and the evaluation's come from ``docs/benchmarks/evaluation_cost.json``
 (measured on the same CPU).
 
-The grid is every run the paper's figures and tables need (FIGURES.md):
+The grid is every run the paper's figures and tables need (the figure registry, src/steerbench/plots/registry.py):
 8 algorithms x 8 human models (the six gates, the perfect expert, the
 reference humans) x 3 tasks x ``--seeds`` seeds, 40k env steps each, with
 an evaluation of 20 episodes every 2000 steps; the CPU-hours assume every

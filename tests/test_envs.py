@@ -75,8 +75,9 @@ def test_fixed_initial_pose_ignores_the_seed(env_cache, task):
 
 def test_reset_without_seed_continues_the_stream(env_cache):
     env = env_cache("lift")
-    env.reset(seed=5)
+    seeded = env.reset(seed=5)[0]
     after_seed = env.reset()[0]
+    assert not np.array_equal(seeded, after_seed)  # a new draw from the stream, not seed 5 again
     env.reset(seed=5)
     np.testing.assert_array_equal(after_seed, env.reset()[0])
 

@@ -85,10 +85,15 @@ def test_collection_seeds_overlapping_the_evaluation_or_test_seeds_are_refused()
 
 
 def test_distillation_does_not_stop_a_finished_run_from_resuming(tmp_path):
-    ExpertTrainer(PointMassEnv(), point_mass_demos(1), tiny_config(total_steps=100, eval_every=100), tmp_path,
-                  log=quiet).run()
+    first = ExpertTrainer(PointMassEnv(), point_mass_demos(1), tiny_config(total_steps=100, eval_every=100), tmp_path,
+                          log=quiet)
+    first.run()
     with_distill = tiny_config(total_steps=100, eval_every=100, distill=DistillConfig(teachers=2))
-    ExpertTrainer(PointMassEnv(), point_mass_demos(1), with_distill, tmp_path, log=quiet).run()  # no settings error
+    lines = []
+    again = ExpertTrainer(PointMassEnv(), point_mass_demos(1), with_distill, tmp_path, log=lines.append)
+    again.run()  # no settings error: the finished training resumes rather than starting afresh
+    assert any(line.startswith("[resume]") for line in lines)
+    assert again.eval_rows == first.eval_rows and len(first.eval_rows) == 2  # at 0 and at the end, not redone
 
 
 @pytest.mark.slow

@@ -237,3 +237,17 @@ def test_without_real_peoples_runs_the_reference_is_the_panel_and_the_caption_sa
     table, reference = resolve_reference(only_people)
     assert list(table["human"]) == ["panel", "panel", "random"] and reference.people == ("lift",)
     assert reference.label == "reference (real people)" and reference.who == "real people"
+
+
+def test_table4_says_what_the_runs_gate_was_fitted_to_as_their_run_json_recorded_it(tmp_path):
+    old = write_run(tmp_path, "lift", "steer", "stagnation", 0, 0.5)  # recorded before run.json named the fit's data
+    new = write_run(tmp_path, "lift", "steer", "stagnation", 1, 0.5)
+    record = json.loads((new / "run.json").read_text())
+    record["human_model"]["fit_data"] = "collected"
+    (new / "run.json").write_text(json.dumps(record))
+    target("table4").render(Sources(runs=(str(new / "run.json"),), tasks=("lift",)), tmp_path / "new", "test")
+    assert "the gate the runs used (fitted to: collected)." in (tmp_path / "new.md").read_text()
+    target("table4").render(Sources(runs=(str(old / "run.json"), str(new / "run.json")), tasks=("lift",)),
+                            tmp_path / "both", "test")
+    assert ("(fitted to: collected; runs recorded before run.json named it: fitted to the scale's humans.data, the "
+            "synthetic panel unless humans.data.source is file).") in (tmp_path / "both.md").read_text()

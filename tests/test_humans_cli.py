@@ -69,6 +69,7 @@ def test_fit_and_figures_from_the_signals(chain, capsys):
                       FitConfig(grids={"stagnation": {"k": [3, 9], "delta": [-0.1, 0.0]}}))
     assert fitted["gates"]["stagnation"]["params"] == pytest.approx(direct.simulated.params(), abs=1e-6)
     assert fitted["segment_lengths"]["quantile"] == 0.75 and fitted["segment_lengths"]["lengths"]
+    assert fitted["data_source"] == "synthetic panel"  # what a run's run.json records its gate was fitted to
     markdown = (out / "table1.md").read_text()
     assert "synthetic panel" in markdown and "| Ours (stagnation) |" in markdown and "0.141" in markdown
     for name in ("fig2", "fig4"):

@@ -327,3 +327,14 @@ def test_the_title_of_a_tall_figure_stays_clear_of_its_panels_titles():
     assert title.y1 <= fig.bbox.height + 0.5
     assert all(title.y0 >= ax.get_tightbbox(renderer).y1 - 0.5 for ax in fig.axes)
     plt.close(fig)
+
+
+def test_the_expert_curves_footnote_names_the_demonstrations_each_expert_recorded():
+    from steerbench.plots.expert_curves import demos_origin
+
+    scripted = {"run": {"demos": {"file": "d.hdf5", "steerbench": {"demos": {"source": "scripted", "file": None}}}}}
+    imported = {"run": {"demos": {"file": "results/lite/demos/can.hdf5", "steerbench": None}}}
+    assert demos_origin({"lift": scripted, "can": scripted}, ["lift", "can"]) == "scripted demonstrations"
+    assert demos_origin({"lift": scripted, "can": imported}, ["lift", "can"]) == (
+        "lift: scripted demonstrations; can: imported demonstrations (results/lite/demos/can.hdf5)")
+    assert demos_origin({}, ["square"]) == "demonstrations (origin not recorded)"

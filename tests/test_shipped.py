@@ -107,9 +107,10 @@ def test_install_copies_and_re_verifies_pi_star(shipped):
                                log=lines.append)
     assert installed["install"]["pi_star_test_success_rate"] == selection["pi_star"]["test_success_rate"]
     assert "re-measured" in lines[0]
-    for stage in selection["stages"]:
-        assert (root / "installed" / stage["checkpoint"]).is_file()
-    assert (root / "installed" / "eval.csv").is_file()
+    for stage in selection["stages"]:  # the shipped checkpoints themselves, byte for byte
+        shipped_bytes = (root / "shipped" / stage["checkpoint"]).read_bytes()
+        assert (root / "installed" / stage["checkpoint"]).read_bytes() == shipped_bytes
+    assert (root / "installed" / "eval.csv").read_text() == (root / "shipped" / "eval.csv").read_text()
 
 
 def test_install_refuses_other_settings_naming_them(shipped):

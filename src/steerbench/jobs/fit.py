@@ -41,10 +41,13 @@ def fit_humans(tables: dict, config, scale: str, out_table: str | Path, out_fit:
                 f"chosen: the smallest held-out RMSE with a positive correlation. {caption}.")
         atomic_write_text(Path(out_candidates).with_suffix(".md"), candidates_markdown(summary, per_stage, chosen, note))
         log(f"[fit] candidates: best tracking the reference's rate is {chosen}")
+    from ..plots.human_analyses import provenance as data_source
+
     fit.update(
         onset_tolerance=config.onset_tolerance,
         segment_lengths={"quantile": config.segment_quantile, "lengths": list(lengths.lengths)},
         data=caption,
+        data_source=data_source(pd.concat(tables.values(), ignore_index=True)),  # what the runs' gates were fitted to
         provenance=provenance(),
     )
     if out_fit:

@@ -59,8 +59,9 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
     action_dim = ACTION_DIMS[env_config.action_mode]
     demo_data = load_demos(demos, obs_dims=obs_key_dims(task), action_dim=action_dim)
     env, eval_env = ManipulationEnv(env_config, has_renderer=bool(person and person.render)), ManipulationEnv(env_config)
+    fit = {} if person is not None else load_fit(fitted)
     if person is None:
-        supervisor = human_for_run(human, bundle, load_fit(fitted), human_config, seed=seed, env=env,
+        supervisor = human_for_run(human, bundle, fit, human_config, seed=seed, env=env,
                                    panel=panel_config, participant=seed % panel_config.participants)
         on_step, participant = None, (supervisor.p.name if human == "panel" else human)
     else:
@@ -76,6 +77,8 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
         "settings": {**settings, "algorithm_config": to_jsonable(learner.config), "seed": seed},
         "human_model": {"source": source, "parameters": human_config.parameters, "fitted": fitted,
                         "gate": to_jsonable(getattr(supervisor, "gate", None)),
+                        # what the gate was fitted to (synthetic panel, collected, released)
+                        "fit_data": fit.get("data_source") if getattr(supervisor, "gate", None) is not None else None,
                         **({"participant": person.participant, "device": person.device} if person else {})},
         "experts": {"dir": expert_dir, "pi_star_step": star["step"],
                     "pi_star_test_success": star.get("test_success_rate"), "pi_h_step": human_policy["step"],

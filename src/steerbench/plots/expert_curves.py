@@ -109,5 +109,22 @@ def plot_expert_curves(table: pd.DataFrame, out_stem: str | Path, scale: str,
         axes[-1][column].set_xlabel("env steps")
     fig.suptitle("RLPD experts (shaded: the 50-70 % band for pi_h)", fontsize=9)
     fig.tight_layout()  # before the footnote, which then grows the figure below the laid-out axes
-    footnote(fig, f"scale: {scale}; data: RLPD training from scripted demonstrations")
+    footnote(fig, f"scale: {scale}; data: RLPD training from {demos_origin(selections, tasks)}")
     return save_figure(fig, out_stem)
+
+
+def demos_origin(selections: dict[str, dict], tasks: list[str]) -> str:
+    """Which demonstrations each expert was trained from, as its ``selected.json`` recorded them."""
+    def origin(task: str) -> str:
+        record = ((selections.get(task) or {}).get("run") or {}).get("demos") or {}
+        demos = (record.get("steerbench") or {}).get("demos") or {}
+        if demos.get("source") == "scripted":
+            return "scripted demonstrations"
+        if demos.get("source") == "file" or (record and not record.get("steerbench")):
+            return f"imported demonstrations ({demos.get('file') or record.get('file')})"
+        return "demonstrations (origin not recorded)"
+
+    origins = {task: origin(task) for task in tasks}
+    if len(set(origins.values())) <= 1:
+        return next(iter(origins.values()), "demonstrations (origin not recorded)")
+    return "; ".join(f"{task}: {text}" for task, text in origins.items())

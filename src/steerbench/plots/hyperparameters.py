@@ -160,7 +160,16 @@ def render_table4(target, sources, out_stem: Path, scale: str) -> list[Path]:
     revisions = sorted({str(r["record"].get("git_revision", "unknown"))[:7] for r in records})
     caption = (f"scale: {scale}; read from the run.json of {len(records)} runs ({', '.join(algorithms)}; human model "
                f"{target.human}), git revision(s) {', '.join(revisions)}. The paper column is its Table 4, blank where "
-               f"the paper states no value; the intervention model's row is the gate the runs used (fitted to the "
-               f"synthetic panel where the scale fits it, not to people).")
+               f"the paper states no value; the intervention model's row is the gate the runs used ({fit_data(records)}).")
     markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
+
+
+def fit_data(records: list[dict]) -> str:
+    """What the runs' gates were fitted to, as their run.json recorded it (``human_model.fit_data``)."""
+    sources = sorted({str((r["record"].get("human_model") or {}).get("fit_data") or "") for r in records})
+    named = [source for source in sources if source]
+    unrecorded = ("runs recorded before run.json named it: fitted to the scale's humans.data, the synthetic panel "
+                  "unless humans.data.source is file") if "" in sources else ""
+    said = f"fitted to: {', '.join(named)}" if named else ""
+    return "; ".join(filter(None, [said, unrecorded]))
