@@ -33,46 +33,42 @@ class ReferenceHumans:
     panel: tuple[str, ...] = ()  # tasks whose reference is the synthetic panel
     incomplete: dict = field(default_factory=dict)  # task -> algorithms with no person's run yet, where some have
 
+    def _say(self, people: str, panel: str, mixed: str) -> str:
+        """``people`` when every task's reference is real people, ``panel`` when none is, else ``mixed``
+        with ``{people}`` and ``{panel}`` filled with the tasks of each."""
+        if not self.people:
+            return panel
+        if not self.panel:
+            return people
+        return mixed.format(people=", ".join(self.people), panel=", ".join(self.panel))
+
     @property
     def who(self) -> str:
         """Who they are, in a sentence."""
-        if self.people and not self.panel:
-            return "real people"
-        if self.people:
-            return f"real people on {', '.join(self.people)}, the synthetic panel on {', '.join(self.panel)}"
-        return "the synthetic panel"
+        return self._say("real people", "the synthetic panel",
+                         "real people on {people}, the synthetic panel on {panel}")
 
     @property
     def label(self) -> str:
         """The reference's name in a legend, a row label or a column header."""
-        if self.people and not self.panel:
-            return "reference (real people)"
-        if self.people:
-            return f"reference (real people: {', '.join(self.people)}; synthetic panel: {', '.join(self.panel)})"
-        return "reference (synthetic panel)"
+        return self._say("reference (real people)", "reference (synthetic panel)",
+                         "reference (real people: {people}; synthetic panel: {panel})")
 
     @property
     def source(self) -> str:
         """What the reference's runs are, for the footnote's list of human models."""
-        if self.people and not self.panel:
-            return "real people (collected runs, live)"
-        if self.people:
-            return (f"real people (collected runs, live) on {', '.join(self.people)}, the synthetic panel (live) "
-                    f"on {', '.join(self.panel)}")
-        return "synthetic panel (live)"
+        return self._say("real people (collected runs, live)", "synthetic panel (live)",
+                         "real people (collected runs, live) on {people}, the synthetic panel (live) on {panel}")
 
     @property
     def text(self) -> str:
         """The caption's sentence on the reference humans."""
-        if self.people and not self.panel:
-            sentence = "reference humans: real people intervening live (collected runs, `--human person`)."
-        elif self.people:
-            sentence = (f"reference humans: real people intervening live (collected runs) on {', '.join(self.people)}; "
-                        f"the synthetic panel intervening live in the loop (not people) on {', '.join(self.panel)}.")
-        else:
-            sentence = ("reference humans: the synthetic panel intervening live in the loop (not people; runs with "
-                        "real people, `steerbench run --human person`, replace it on a task once every algorithm "
-                        "has one).")
+        sentence = self._say(
+            "reference humans: real people intervening live (collected runs, `--human person`).",
+            "reference humans: the synthetic panel intervening live in the loop (not people; runs with real people, "
+            "`steerbench run --human person`, replace it on a task once every algorithm has one).",
+            "reference humans: real people intervening live (collected runs) on {people}; the synthetic panel "
+            "intervening live in the loop (not people) on {panel}.")
         waiting = "; ".join(f"{task}: {', '.join(algorithms)}" for task, algorithms in sorted(self.incomplete.items()))
         if waiting:
             sentence += f" Real people's runs left out until every algorithm has one (missing: {waiting})."
