@@ -388,3 +388,14 @@ def test_a_person_at_a_device_supervises_a_learning_run_live(tmp_path, monkeypat
     with pytest.raises(InputError, match="a person at a device is given exactly when the human is 'person'"):
         run_job.learning_run("lift", "hg_dagger", "stagnation", 0, settings, str(demos), str(ROOT / "experts/lite/lift"),
                              str(tmp_path / "no_fit.json"), str(tmp_path / "x"), person=person)
+
+
+def test_a_person_run_with_the_viewer_but_no_display_is_refused_before_anything_is_built(monkeypatch):
+    from steerbench.jobs.run import PersonAtDevice
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(sys, "platform", "linux")
+    with pytest.raises(DeviceUnavailableError, match="DISPLAY is not set.*or pass --no-render"):
+        PersonAtDevice("P1").check_display()
+    PersonAtDevice("P1", render=False).check_display()  # no viewer: the device alone decides

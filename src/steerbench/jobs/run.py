@@ -26,6 +26,18 @@ class PersonAtDevice:
     release_steps: int | None = None  # quiet steps before control returns; None: the devices' default
     render: bool = True  # open the on-screen viewer (needs a display)
 
+    def check_display(self) -> None:
+        """Refuse, before anything is built, a viewer that cannot open (robosuite's own error says little)."""
+        import os
+        import sys
+
+        from ..humans.devices import DeviceUnavailableError
+
+        if self.render and sys.platform.startswith("linux") and not (
+                os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise DeviceUnavailableError("the viewer needs a display, and DISPLAY is not set: run it in a desktop "
+                                         "session (or over ssh -X), or pass --no-render")
+
 
 def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dict, demos: str, expert_dir: str,
                  fitted: str | None, out_dir: str, scale_label: str = "", log: Callable = print,
@@ -51,6 +63,8 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
     if (human == PERSON) != (person is not None):
         raise InputError(f"human {human!r}: a person at a device is given exactly when the human is {PERSON!r}")
     job = run_job(settings, task, algorithm, human)  # every setting checked before anything is built
+    if person is not None:
+        person.check_display()
     env_config, run_config, human_config, panel_config = job.env, job.run, job.human, job.panel
     bundle = load_bundle(expert_dir, task)
     if bundle.env.action_mode != env_config.action_mode:
