@@ -21,7 +21,7 @@ report: "workflow/report/workflow.rst"
 wildcard_constraints:
     task="|".join(ALL_TASKS),
     algorithm="[a-z_]+",
-    human="[a-z0-9_]+",
+    human="(?!person(?![a-z0-9_]))[a-z0-9_]+",  # not `person`: a real person's runs are made live, never by a rule
     seed=r"\d+",
 
 

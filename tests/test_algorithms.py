@@ -467,3 +467,17 @@ def test_a_diverging_run_stops_at_the_first_non_finite_value_and_keeps_its_check
     leaves = [np.asarray(leaf) for leaf in __import__("jax").tree_util.tree_leaves(agent)]
     assert all(np.all(np.isfinite(leaf)) for leaf in leaves if leaf.dtype.kind == "f")
     print(error.value)
+
+
+def test_a_saved_run_resumes_only_under_the_human_and_participant_that_supervised_it(tmp_path):
+    from steerbench.errors import InputError
+
+    first = point_mass_loop("hg_dagger", tmp_path)
+    first.save_state()
+    again = point_mass_loop("hg_dagger", tmp_path)
+    assert again.load_state()  # the same supervisor: resumes
+    other = point_mass_loop("hg_dagger", tmp_path)
+    other.participant = "P2"  # the same settings, another person at the device
+    with pytest.raises(InputError, match=r"supervised by \{'source': 'simulated human: scripted', 'participant': "
+                                         r"'simulated'\}, not by .*'P2'"):
+        other.load_state()

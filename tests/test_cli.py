@@ -130,10 +130,16 @@ def test_jobs_share_a_gpu_without_preallocating_its_memory_unless_the_user_says_
 
 
 def test_run_with_a_person_needs_who_and_a_simulated_human_takes_no_participant(capsys, tmp_path):
-    assert main(run_arguments(tmp_path, **{"--human": "person"})) == 2
+    without_fit = run_arguments(tmp_path, **{"--human": "person"})
+    del without_fit[without_fit.index("--fitted"):without_fit.index("--fitted") + 2]
+    assert main(without_fit) == 2
     assert "--human person: say who supervises with --participant" in capsys.readouterr().err
-    assert main(run_arguments(tmp_path, **{"--participant": "P1"})) == 2
-    assert "--participant: only for --human person" in capsys.readouterr().err
+    assert main(run_arguments(tmp_path, **{"--human": "person", "--participant": "P1"})) == 2
+    assert "--fitted: a person's run has no fitted gate" in capsys.readouterr().err
+    assert main(run_arguments(tmp_path, **{"--participant": "P1", "--device": "spacemouse"})) == 2
+    assert "--participant, --device: only for --human person" in capsys.readouterr().err
+    assert main(run_arguments(tmp_path, **{"--human": "persons"})) == 2
+    assert "--human 'persons': expected one of" in capsys.readouterr().err
     without_fit = run_arguments(tmp_path)
     del without_fit[without_fit.index("--fitted"):without_fit.index("--fitted") + 2]
     assert main(without_fit) == 2

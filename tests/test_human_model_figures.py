@@ -211,6 +211,8 @@ def test_real_peoples_runs_are_the_reference_on_a_task_where_every_algorithm_has
     assert table.loc[("panel", "steer"), "final_success"] == pytest.approx((0.2 + 0.6) / 2)
     assert table.loc[("panel", "hil"), "final_success"] == pytest.approx((0.7 + 0.1) / 2)
     assert "person" not in table.index.get_level_values("human")
+    assert table.loc[("panel", "steer"), "reference_humans"] == "real people on lift, the synthetic panel on can"
+    assert pd.isna(table.loc[("random", "steer"), "reference_humans"])
     page = (tmp_path / "table3.md").read_text()
     assert "| algorithm | reference (real people: lift; synthetic panel: can) | random |" in page
     assert ("real people intervening live (collected runs) on lift; the synthetic panel intervening live in the "
@@ -237,6 +239,8 @@ def test_without_real_peoples_runs_the_reference_is_the_panel_and_the_caption_sa
     table, reference = resolve_reference(only_people)
     assert list(table["human"]) == ["panel", "panel", "random"] and reference.people == ("lift",)
     assert reference.label == "reference (real people)" and reference.who == "real people"
+    mixed = ReferenceHumans(people=("lift",), panel=("can",), incomplete={"can": ("hil",)})
+    assert mixed.on_tasks({"lift"}) == ReferenceHumans(people=("lift",))  # a ranking made on Lift alone
 
 
 def test_table4_says_what_the_runs_gate_was_fitted_to_as_their_run_json_recorded_it(tmp_path):

@@ -47,3 +47,13 @@ def test_a_run_with_an_unknown_human_model_is_refused_by_name():
         run_job(settings, "lift", "hil", "stagnashun")
     with pytest.raises(ConfigError, match="env.task is 'lift' but --task is 'can'"):
         run_job(settings, "can", "hil")
+    assert run_job(settings, "lift", "hil", "person").algorithm is not None  # a real person, live
+
+
+def test_a_grid_asking_for_a_real_persons_runs_is_refused_before_any_job():
+    grid = [{"tasks": ["lift"], "algorithms": ["steer"], "humans": ["stagnation", "person"], "seeds": [0]}]
+    resolved = resolve_scale(CONFIG, "lite")
+    resolved["runs"]["grid"] = grid
+    with pytest.raises(ConfigError, match=r"human model 'person': a real person supervises a run live .*cannot be "
+                                          r"a run of the grid"):
+        check_every_job(resolved, "config (scale lite)")

@@ -281,3 +281,19 @@ def test_a_bad_setting_stops_the_dag_before_any_job_touches_its_outputs(workdir)
     assert "algorithms.steer.decay: expected epsilon in [0, 1), got 2.0  [algorithms, run lift/steer" in result.stderr + result.stdout
     assert "so no job was started" in result.stderr + result.stdout
     assert (done / "metrics.csv").read_text() == "env_step,success_rate\n0,0.5\n"
+
+
+@pytest.mark.slow
+def test_a_persons_run_on_disk_is_read_by_the_reference_figures_and_never_made_by_a_rule(workdir):
+    person = workdir / "results/smoke/runs/lift/steer/person/seed0"
+    person.mkdir(parents=True)
+    (person / "metrics.csv").write_text("env_step,success_rate,interventions,intervention_steps\n0,0.0,0,0\n")
+    result = snakemake(workdir, "-n", "-p", "results/smoke/figures/fig6.pdf", "results/smoke/figures/fig5.pdf")
+    assert result.returncode == 0, result.stderr
+    fig6, fig5 = [line for line in result.stdout.splitlines() if "steerbench figure fig6" in line or
+                  "steerbench figure fig5" in line]
+    assert "runs/lift/steer/person/seed0/metrics.csv" in fig6  # fig6 shows the reference humans
+    assert "/person/" not in fig5  # fig5 shows the default simulated human only
+    assert "--human person" not in result.stdout  # the person's run is a source file, not a job
+    result = snakemake(workdir, "-n", "results/smoke/runs/lift/hil/person/seed1/metrics.csv")
+    assert result.returncode != 0 and "MissingRuleException" in result.stdout + result.stderr

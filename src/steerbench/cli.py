@@ -325,23 +325,14 @@ def cmd_ship_runs(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     """One learning run (``jobs/run.py``): ``--algorithm`` against ``--human`` on ``--task`` with ``--seed``."""
     from .config import run_settings_for
-    from .runs.mixture import PERSON
     from .humans.devices import DeviceUnavailableError
-    from .jobs.run import PersonAtDevice, learning_run
+    from .jobs.run import learning_run
 
     if args.settings is not None:
         settings = parse_settings(args.settings)
     else:
         settings = run_settings_for(resolve_scale(load_config_file(args.config), args.scale), args.task, args.algorithm)
-    person = None
-    if args.human == PERSON:
-        if not args.participant:
-            raise InputError(f"--human {PERSON}: say who supervises with --participant (a name or id)")
-        person = PersonAtDevice(args.participant, args.device, args.release_steps, render=not args.no_render)
-    elif args.participant:
-        raise InputError(f"--participant: only for --human {PERSON} (a real person at a device)")
-    elif not args.fitted:
-        raise InputError(f"--fitted: the human model {args.human!r} needs the fit's fitted.json")
+    person = _person_from_arguments(args)
     try:
         learning_run(args.task, args.algorithm, args.human, args.seed, settings, args.demos, args.expert_dir,
                      args.fitted, args.out_dir, args.scale_label, log=lambda line: print(line, flush=True),
@@ -350,6 +341,30 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"steerbench run: {error}", file=sys.stderr)
         return 2
     return 0
+
+
+def _person_from_arguments(args: argparse.Namespace):
+    """``--human person``'s PersonAtDevice from the person's options (refused for a simulated human), else None."""
+    from .humans.models import human_model_names
+    from .jobs.run import PersonAtDevice
+    from .runs.mixture import PERSON
+
+    if args.human not in (*human_model_names(), PERSON):
+        raise InputError(f"--human {args.human!r}: expected one of {[*human_model_names(), PERSON]}")
+    person_options = {"--participant": args.participant, "--device": args.device,
+                      "--release-steps": args.release_steps, "--no-render": args.no_render or None}
+    if args.human != PERSON:
+        given = [name for name, value in person_options.items() if value is not None]
+        if given:
+            raise InputError(f"{', '.join(given)}: only for --human {PERSON} (a real person at a device)")
+        if not args.fitted:
+            raise InputError(f"--fitted: the human model {args.human!r} needs the fit's fitted.json")
+        return None
+    if not args.participant:
+        raise InputError(f"--human {PERSON}: say who supervises with --participant (a name or id)")
+    if args.fitted:
+        raise InputError(f"--fitted: a {PERSON}'s run has no fitted gate (the person decides); leave it out")
+    return PersonAtDevice(args.participant, args.device or "keyboard", args.release_steps, render=not args.no_render)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -472,7 +487,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--human", required=True,
                      help="human model: a gate name, perfect_expert or panel; or person (a real person, live)")
     run.add_argument("--participant", help="--human person: who supervises (a name or id, recorded in run.json)")
-    run.add_argument("--device", default="keyboard", choices=["keyboard", "spacemouse"], help="--human person")
+    run.add_argument("--device", choices=["keyboard", "spacemouse"], help="--human person (default keyboard)")
     run.add_argument("--release-steps", type=int, help="--human person: quiet steps before control returns "
                      f"(default {RELEASE_STEPS})")
     run.add_argument("--no-render", action="store_true", help="--human person: no on-screen viewer")

@@ -121,10 +121,13 @@ def _human_config(humans: dict):
                                                           if k in humans}, "humans")
 
 
-def _check_human(name: str) -> None:
-    from .runs.mixture import PERSON
+def _check_human(name: str, in_grid: bool = False) -> None:
     from .humans.models import human_model_names
+    from .runs.mixture import PERSON
 
+    if in_grid and name == PERSON:
+        raise ConfigError(f"human model {PERSON!r}: a real person supervises a run live (steerbench run --human "
+                          f"{PERSON}), so it cannot be a run of the grid; expected one of {list(human_model_names())}")
     known = list(human_model_names()) + [PERSON]  # the simulated models, or a real person live
     if name not in known:
         raise ConfigError(f"human model {name!r}: expected one of {known}")
@@ -167,7 +170,7 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
         for message in _run_parts(settings, task, algorithm, None)[1]:
             jobs_of.setdefault(message, []).append(f"run {task}/{algorithm}")
     for human in dict.fromkeys(run["human"] for run in runs):
-        attempt("runs.grid", lambda: _check_human(human))
+        attempt("runs.grid", lambda: _check_human(human, in_grid=True))
     if jobs_of:
         lines = [f"{message}  [{', '.join(jobs[:3])}{f' and {len(jobs) - 3} more' if len(jobs) > 3 else ''}]"
                  for message, jobs in jobs_of.items()]

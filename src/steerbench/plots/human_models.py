@@ -216,7 +216,11 @@ def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame, ReferenceHuman
     who the reference humans are)."""
     metrics, reference = _shown(target, sources)
     ranked = matched_seeds(ranked_tasks(metrics))
-    return rankings(ranked), ranked, reference
+    reference = reference.on_tasks(set(ranked["task"])) if reference else None  # the caption speaks of these only
+    table = rankings(ranked)
+    if reference:
+        table = table.assign(reference_humans=table["human"].map({REFERENCE: reference.who}))
+    return table, ranked, reference
 
 
 def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:

@@ -33,6 +33,11 @@ class ReferenceHumans:
     panel: tuple[str, ...] = ()  # tasks whose reference is the synthetic panel
     incomplete: dict = field(default_factory=dict)  # task -> algorithms with no person's run yet, where some have
 
+    def on_tasks(self, tasks) -> "ReferenceHumans":
+        """The same, told of ``tasks`` only (a ranking made on some of the tasks)."""
+        return ReferenceHumans(tuple(t for t in self.people if t in tasks), tuple(t for t in self.panel if t in tasks),
+                               {t: a for t, a in self.incomplete.items() if t in tasks})
+
     def _say(self, people: str, panel: str, mixed: str) -> str:
         """``people`` when every task's reference is real people, ``panel`` when none is, else ``mixed``
         with ``{people}`` and ``{panel}`` filled with the tasks of each."""

@@ -172,6 +172,10 @@ class InteractiveLoop:
     def state_path(self) -> Path:
         return self.out_dir / "state.pkl"
 
+    def _supervisor_identity(self) -> dict:
+        """Who supervises (the takeover log's source and participant): a resume must not change it."""
+        return {"source": self.source, "participant": self.participant}
+
     def _counters(self) -> dict:
         return {name: getattr(self, name) for name in ("step", "episode", "takeovers", "intervention_steps",
                                                        "rows", "diagnostics", "log_columns")}
@@ -181,7 +185,7 @@ class InteractiveLoop:
         state = {**self._counters(), "recent_flags": list(self.recent_flags),
                  "recent_success": list(self.recent_success), "timing": self.timer.totals,
                  "algorithm": self.algorithm.state(), "settings": self.record.get("settings"),
-                 "extra": self.extra_state()}
+                 "supervisor": self._supervisor_identity(), "extra": self.extra_state()}
         atomic_write_bytes(self.state_path, pickle.dumps(state))
 
     def load_state(self) -> bool:
@@ -194,6 +198,11 @@ class InteractiveLoop:
         if not isinstance(state, dict) or "algorithm" not in state:
             raise InputError(f"{self.state_path}: saved by an older version of this loop; delete it to start afresh")
         self.check_settings(state.get("settings"))
+        saved_supervisor = state.get("supervisor")  # absent in states saved before it was recorded
+        if saved_supervisor is not None and saved_supervisor != self._supervisor_identity():
+            raise InputError(f"{self.state_path}: holds a run supervised by {saved_supervisor}, not by "
+                             f"{self._supervisor_identity()}; resume it with the same human (and participant), or "
+                             "move the folder away to start afresh")
         for name, value in state.items():
             if name in self._counters():
                 setattr(self, name, value)
@@ -348,9 +357,10 @@ class InteractiveLoop:
             routed = self.mixture.step(observation, proposed)
             timer.mark("human")
             next_observation, reward, terminated, truncated, env_info = self.env.step(routed.executed_action)
+            timer.mark("env")
             if self.on_step is not None:
                 self.on_step()
-            timer.mark("env")
+                timer.mark("human")  # a person's pacing is the human's time, not the environment's
             next_observation = np.asarray(next_observation, np.float32)
             self.algorithm.route(Transition(
                 observation=observation, policy_action=routed.policy_action, executed_action=routed.executed_action,
