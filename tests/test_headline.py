@@ -133,3 +133,17 @@ def test_a_baseline_without_runs_on_every_task_is_compared_on_the_tasks_both_ran
     assert rows.loc["hil", ["steer_success", "baseline_success"]].tolist() == pytest.approx([0.8, 0.4])
     assert rows.loc["best other per task", "tasks"] == "can, lift"  # RLIF is the best other on Can
     assert rows.loc["best other per task", "baseline_success"] == pytest.approx((0.4 + 0.0) / 2)
+
+
+def test_a_task_where_only_steer_has_shipped_has_no_best_other_and_is_left_out_of_its_row():
+    # the three-task grid ships STEER's Square runs before any baseline's
+    square = table(*[curve("square", "steer", s, [0.0, 0.0, 0.1]) for s in range(2)])
+    rows = success_improvements(table(METRICS, square), resamples=100).set_index("baseline")
+    assert rows.loc["best other per task", "tasks"] == "can, lift"
+    assert rows.loc["best other per task", "steer_success"] == pytest.approx((0.8 + 0.6) / 2)
+    assert rows.loc["hil", "tasks"] == "can, lift"
+    only_steer = success_improvements(square, resamples=10)
+    assert only_steer.empty  # nothing to compare with: no row rather than an error
+    ratios = effort_ratios(table(METRICS, square), {"lift": 0.4, "can": 0.2, "square": 0.05}, resamples=50)
+    square_rows = ratios[ratios["task"] == "square"]  # STEER's own effort, with no baseline beside it
+    assert square_rows["algorithm"].tolist() == ["steer"] and square_rows["ratio_to_steer"].tolist() == [1.0]

@@ -98,12 +98,15 @@ def success_improvements(metrics: pd.DataFrame, reference: str = REFERENCE, resa
         common = [t for t in tasks if t in samples[name]]
         if common:
             rows.append(_improvement_row(name, over_tasks(reference, common), over_tasks(name, common), level, common))
-    if others:
-        # the best other algorithm of each task, chosen afresh in every resample
+    # the best other algorithm of each task, chosen afresh in every resample, on the tasks where another one ran
+    # (a task whose baselines' runs have not shipped yet has none to be best)
+    contested = [t for t in tasks if any(t in points[a] for a in others)]
+    if contested:
         best = "best other per task"
-        points[best] = {t: max(points[a][t] for a in others if t in points[a]) for t in tasks}
-        draws[best] = {t: np.max([draws[a][t] for a in others if t in draws[a]], axis=0) for t in tasks}
-        rows.append(_improvement_row(best, over_tasks(reference, tasks), over_tasks(best, tasks), level, tasks))
+        points[best] = {t: max(points[a][t] for a in others if t in points[a]) for t in contested}
+        draws[best] = {t: np.max([draws[a][t] for a in others if t in draws[a]], axis=0) for t in contested}
+        rows.append(_improvement_row(best, over_tasks(reference, contested), over_tasks(best, contested), level,
+                                     contested))
     return pd.DataFrame(rows)
 
 
@@ -216,7 +219,8 @@ def headline_markdown(improvements: pd.DataFrame, efforts: pd.DataFrame, labels:
         interval = f"[{row.low:.2f}, {row.high:.2f}]" if np.isfinite(row.low) else ""
         lines.append(f"| {row.task} | {label} | {row.threshold:.2f} | {steps} | {ratio} | {interval} |")
     legend = ("Final success: the last evaluation of each run; S and B are means over tasks of the mean over seeds, "
-              "on the tasks where both have runs (the row's tasks; the best other per task: every task of STEER). "
+              "on the tasks where both have runs (the row's tasks; the best other per task: every task where STEER "
+              "and another algorithm have runs). "
               "Intervals: stratified bootstrap over tasks and seeds (runs resampled within each task, independently "
               f"per algorithm), {RESAMPLES} resamples, percentile. Effort: the mean curve over seeds first at or "
               "above the threshold; 'not reached' gives the total intervention steps of the budget as a lower bound.")
