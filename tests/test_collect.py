@@ -372,11 +372,16 @@ def test_a_person_at_a_device_supervises_a_learning_run_live(tmp_path, monkeypat
     demos = tmp_path / "demos.hdf5"
     make_demo_file(demo_job_from_settings({"env": settings["env"], "demos": {"n_episodes": 1}}), demos, log=lambda *_: None)
     out = tmp_path / "runs/lift/hg_dagger/person/seed0"
-    person = run_job.PersonAtDevice("P1", "keyboard", release_steps=0, render=False)
-    rows = run_job.learning_run("lift", "hg_dagger", "person", 0, settings, str(demos), str(ROOT / "experts/lite/lift"),
-                                None, str(out), "test", log=lambda *_: None, person=person)  # no fit: no gate
+    from steerbench.cli import main
+
+    code = main(["run", "--task", "lift", "--algorithm", "hg_dagger", "--human", "person", "--participant", "P1",
+                 "--release-steps", "0", "--no-render", "--settings", json.dumps(settings), "--demos", str(demos),
+                 "--expert-dir", str(ROOT / "experts/lite/lift"), "--out-dir", str(out)])  # no fit: no gate
+    assert code == 0
+    rows = pd.read_csv(out / "metrics.csv").to_dict("records")
     assert [row["env_step"] for row in rows] == [0, 30, 60]
     assert rows[-1]["interventions"] == 2 and rows[-1]["intervention_steps"] == 8  # 4 steps in each episode
+    person = run_job.PersonAtDevice("P1", "keyboard", release_steps=0, render=False)
     assert len(paced) == 60  # every training step held to the control rate
     record = json.loads((out / "run.json").read_text())
     assert record["human"] == "person"
