@@ -225,7 +225,9 @@ def test_a_reproduction_with_no_shipped_run_says_how_to_recompute_it(workdir):
     shutil.rmtree(workdir / "shipped/lite/runs")
     result = snakemake(workdir, "-n", "figures/fig5.pdf")
     assert result.returncode != 0
-    assert "none of its runs' metrics.csv is shipped under shipped/lite/runs/" in result.stdout + result.stderr
+    said = result.stdout + result.stderr
+    assert "none of its 55 runs' metrics.csv is shipped under shipped/lite/runs/" in said  # 25 + 15 + 15
+    assert "lift/stagnation: steer, steer_no_decay, hil, hg_dagger, rlif seeds 0, 1, 2, 3, 4" in said
     assert "--config scale=lite" in result.stdout + result.stderr
 
 

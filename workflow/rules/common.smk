@@ -215,10 +215,21 @@ def reproduction_runs(name):
     paths = [shipped_run_file(r, file) for r in runs if os.path.isfile(shipped_run_file(r, file))]
     if not paths:
         raise ValueError(
-            f"figures/{name} is the {REPRO} reproduction, but none of its runs' {file} is shipped under "
-            f"shipped/{REPRO}/runs/; recompute them with: snakemake --cores 2 figures/{name}.pdf --config scale={REPRO}"
+            f"figures/{name} is the {REPRO} reproduction, but none of its {len(runs)} runs' {file} is shipped under "
+            f"shipped/{REPRO}/runs/ ({runs_summary(runs)}); recompute them with: snakemake --cores 2 "
+            f"figures/{name}.pdf --config scale={REPRO}"
         )
     return paths, [r for r in runs if not os.path.isfile(shipped_run_file(r, file))]
+
+
+def runs_summary(runs):
+    """Runs named compactly: task/human: algorithms, seeds (for an error message)."""
+    groups = {}
+    for run in runs:
+        algorithms, seeds = groups.setdefault(f"{run['task']}/{run['human']}", ({}, {}))
+        algorithms[run["algorithm"]], seeds[run["seed"]] = None, None
+    return "; ".join(f"{key}: {', '.join(algorithms)} seeds {', '.join(map(str, sorted(seeds)))}"
+                     for key, (algorithms, seeds) in groups.items())
 
 
 def people_runs(name, runs_root):
