@@ -62,7 +62,7 @@ def test_fig18_has_a_row_per_human_and_the_three_algorithms_in_the_legend(tmp_pa
     assert list(panels[0].get_lines()[2].get_ydata()) == pytest.approx([0.0, 0.4, 0.8])  # STEER's mean curve
     footnote = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")  # the footnote wraps
     assert "Rows: who intervenes" in footnote and "STEER seed 2 under panel, stagnation." in footnote
-    assert "reference humans: the synthetic panel intervening live" in footnote
+    assert "Reference humans: the synthetic panel intervening live" in footnote
     page = (tmp_path / "fig18.md").read_text()
     assert "| reference (synthetic panel) | lift | HG-DAgger (no offline) | 0.20 | 2 |" in page
 
@@ -73,7 +73,7 @@ def test_fig11_shows_the_gating_models_only_and_its_footnote_does_not_speak_of_t
     target("fig11").render(sources, tmp_path / "fig11", "test")
     assert [ax.get_ylabel() for ax in drawn[0].axes if ax.get_lines()] == ["stagnation\nsuccess", "random\nsuccess"]
     footnote = " ".join(t.get_text() for t in drawn[0].texts).replace("\n", " ")
-    assert "Rows: the human model intervening" in footnote and "reference humans" not in footnote
+    assert "Rows: the human model intervening" in footnote and "reference humans" not in footnote.lower()
 
 
 def test_a_grid_cell_without_runs_says_so(tmp_path, drawn):
@@ -255,3 +255,21 @@ def test_table4_says_what_the_runs_gate_was_fitted_to_as_their_run_json_recorded
                             tmp_path / "both", "test")
     assert ("(fitted to: collected; runs recorded before run.json named it: fitted to the scale's humans.data, the "
             "synthetic panel unless humans.data.source is file).") in (tmp_path / "both.md").read_text()
+
+
+def test_a_gates_column_waits_until_all_its_runs_have_shipped(tmp_path):
+    # the panel and stagnation columns complete (2 seeds); random's first run shipped, its others not yet
+    finals = {"panel": {"steer": 0.9, "hil": 0.5}, "stagnation": {"steer": 0.6, "hil": 0.2}}
+    folders = [write_run(tmp_path, "lift", a, h, s, final) for h, per in finals.items() for a, final in per.items()
+               for s in (0, 1)]
+    folders.append(write_run(tmp_path, "lift", "steer", "random", 0, 0.1))
+    missing = ("lift/steer/random/seed1", "lift/hil/random/seed0", "lift/hil/random/seed1")
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",), missing=missing)
+    target("table3").render(sources, tmp_path / "table3", "test")
+    table = pd.read_csv(tmp_path / "table3.csv")
+    assert set(table["human"]) == {"panel", "stagnation"}  # no random column yet
+    assert set(table["seeds"]) == {2}  # STEER keeps both seeds: random's one run does not cut them to seed 0
+    page = (tmp_path / "table3.md").read_text()
+    assert "Not ranked until all their runs have shipped: random on lift (1 of 4 runs)." in page
+    target("fig12").render(sources, tmp_path / "fig12", "test")
+    assert "| random |" not in (tmp_path / "fig12.md").read_text()

@@ -36,6 +36,7 @@ import pandas as pd
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
 from .common import finish_figure, markdown_page, note_empty_cell, save_figure, shared_legend
+from ..runs.mixture import PERSON
 from .reference import PANEL, ReferenceHumans, resolve_reference
 from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
                          missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
@@ -211,22 +212,47 @@ def spearman(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame, ReferenceHumans | None]:
+def complete_cells(metrics: pd.DataFrame, missing: list[dict], reference: ReferenceHumans | None = None
+                   ) -> tuple[pd.DataFrame, str]:
+    """The runs of the (human model, task) cells none of whose grid runs is missing, and a sentence on the rest.
+
+    A cell ranked while some of its runs have not shipped would be ranked on the seeds that have, and
+    :func:`matched_seeds` would then cut every other column of those algorithms to the same seeds: one
+    shipped run of a new gate would turn a table of 3-seed ranks into 1-seed ranks.  So a column waits
+    for all its runs (the caption says which wait, and how many have shipped).
+    """
+    waiting: dict[tuple[str, str], int] = {}
+    for run in missing:
+        if run["human"] == REFERENCE and reference and run["task"] in reference.people:
+            continue  # the panel's runs are not the reference there: real people's are
+        waiting[(run["human"], run["task"])] = waiting.get((run["human"], run["task"]), 0) + 1
+    cells = pd.Series(list(zip(metrics["human"], metrics["task"])), index=metrics.index)
+    shipped = metrics.drop_duplicates(["human", "task", "algorithm", "seed"]).groupby(["human", "task"]).size()
+    held = [f"{human_label(human, reference)} on {task} ({shipped[(human, task)]} of {shipped[(human, task)] + n} runs)"
+            for (human, task), n in sorted(waiting.items()) if (human, task) in shipped.index]
+    text = f"Not ranked until all their runs have shipped: {', '.join(held)}." if held else ""
+    return metrics[~cells.isin(list(waiting))], text
+
+
+def _ranked(target, sources) -> tuple[pd.DataFrame, pd.DataFrame, ReferenceHumans | None, str]:
     """(rankings, the runs they were made on (tasks and seeds): what the caption's seed counts describe,
-    who the reference humans are)."""
+    who the reference humans are, which columns wait for runs still missing)."""
     metrics, reference = _shown(target, sources)
+    metrics, waiting = complete_cells(metrics, [parse_run_name(name) for name in sources.missing], reference)
+    if metrics.empty:
+        raise InputError(f"{target.name}: no human model has all its runs yet ({waiting})")
     ranked = matched_seeds(ranked_tasks(metrics))
     reference = reference.on_tasks(set(ranked["task"])) if reference else None  # the caption speaks of these only
     table = rankings(ranked)
     if reference:
         table = table.assign(reference_humans=table["human"].map({REFERENCE: reference.who}))
-    return table, ranked, reference
+    return table, ranked, reference, waiting
 
 
 def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
     from ..fileio import atomic_write_text
 
-    table, metrics, reference = _ranked(target, sources)
+    table, metrics, reference, waiting = _ranked(target, sources)
     humans = _order(table["human"], target.humans)
     styles = algorithm_styles(metrics)
     labels = algorithm_labels(metrics)
@@ -253,7 +279,8 @@ def render_table3(target, sources, out_stem: Path, scale: str) -> list[Path]:
                        f"of every algorithm under every human model ({table['ranked_on'].iloc[0]}) and, per "
                        "algorithm, the seeds it has under every one of them. Beside the paper: our rank among the "
                        "paper's four algorithms, then the paper's rank (its Table 3, over its two robomimic tasks; its "
-                       f"reference is real people, ours {(reference or ReferenceHumans()).who}); - where our runs are missing.", reference)
+                       f"reference is real people, ours {(reference or ReferenceHumans()).who}); - where our runs are "
+                       f"missing. {waiting}".strip(), reference)
     markdown_page(out_stem, target.title, lines, caption)
     return [csv, out_stem.with_suffix(".md")]
 
@@ -276,13 +303,18 @@ def _beside_the_paper(table: pd.DataFrame, labels: dict, reference: ReferenceHum
 
 
 def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    table, metrics, reference = _ranked(target, sources)
+    def no_reference(given: str) -> InputError:
+        not_shipped = [name for name in sources.missing if f"/{REFERENCE}/" in name]
+        return InputError(f"{target.name}: the correlations need the reference humans' runs (human model "
+                          f"{REFERENCE!r}), and {given} ({len(not_shipped)} not shipped yet"
+                          + (f", e.g. {not_shipped[0]}" if not_shipped else "") + "); recompute them with: snakemake "
+                          f"--cores 2 {out_stem}.pdf --config scale={scale}")
+
+    if not any(f"/{REFERENCE}/" in str(run) or f"/{PERSON}/" in str(run) for run in sources.runs):
+        raise no_reference("none is among the runs given")
+    table, metrics, reference, waiting = _ranked(target, sources)
     if REFERENCE not in set(table["human"]):
-        waiting = [name for name in sources.missing if f"/{REFERENCE}/" in name]
-        raise InputError(f"{target.name}: the correlations need the reference humans' runs (human model "
-                         f"{REFERENCE!r}), and none is among the runs given ({len(waiting)} not shipped yet"
-                         + (f", e.g. {waiting[0]}" if waiting else "") + "); recompute them with: snakemake "
-                         f"--cores 2 {out_stem}.pdf --config scale={scale}")
+        raise no_reference(f"they are not all there yet: {waiting or 'none on the ranked tasks'}")
     correlations = spearman(table)
     humans = _order(correlations["human"], target.humans)
     correlations = correlations.set_index("human").loc[humans].reset_index()
@@ -305,7 +337,7 @@ def render_fig12(target, sources, out_stem: Path, scale: str) -> list[Path]:
                        "on the seeds it has under every human model; an undefined "
                        "correlation (all tied, or fewer than two algorithms in common) is drawn at 0. Diamonds: the "
                        "correlations the paper's Table 3 gives (four algorithms, its two robomimic tasks, real people "
-                       "as the reference).", reference)
+                       f"as the reference). {waiting}".strip(), reference)
     finish_figure(fig, target.title, caption)
     written = save_figure(fig, out_stem)
     lines = ["| human model | algorithms | Spearman (final success) | Spearman (AUC) | the paper (final success) |",

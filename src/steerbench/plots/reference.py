@@ -69,10 +69,10 @@ class ReferenceHumans:
     def text(self) -> str:
         """The caption's sentence on the reference humans."""
         sentence = self._say(
-            "reference humans: real people intervening live (collected runs, `--human person`).",
-            "reference humans: the synthetic panel intervening live in the loop (not people; runs with real people, "
+            "Reference humans: real people intervening live (collected runs, `--human person`).",
+            "Reference humans: the synthetic panel intervening live in the loop (not people; runs with real people, "
             "`steerbench run --human person`, replace it on a task once every algorithm has one).",
-            "reference humans: real people intervening live (collected runs) on {people}; the synthetic panel "
+            "Reference humans: real people intervening live (collected runs) on {people}; the synthetic panel "
             "intervening live in the loop (not people) on {panel}.")
         waiting = "; ".join(f"{task}: {', '.join(algorithms)}" for task, algorithms in sorted(self.incomplete.items()))
         if waiting:
