@@ -387,6 +387,7 @@ def test_a_person_at_a_device_supervises_a_learning_run_live(tmp_path, monkeypat
     assert record["human"] == "person"
     assert {k: record["human_model"][k] for k in ("source", "participant", "device")} == {
         "source": "collected", "participant": "P1", "device": "keyboard"}
+    assert record["human_model"]["parameters"] is None and record["human_model"]["fit_data"] is None  # no gate
     log = pd.read_parquet(out / "takeovers.parquet")
     assert set(log["source"]) == {"collected"} and set(log["participant"]) == {"P1"}
     assert log.loc[log["intervening"], "t"].tolist() == [3, 4, 5, 6] * 2

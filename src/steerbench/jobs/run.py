@@ -72,14 +72,16 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
                           f"{expert_dir} acts in {bundle.env.action_mode!r}; they must match")
     action_dim = ACTION_DIMS[env_config.action_mode]
     demo_data = load_demos(demos, obs_dims=obs_key_dims(task), action_dim=action_dim)
-    env, eval_env = ManipulationEnv(env_config, has_renderer=bool(person and person.render)), ManipulationEnv(env_config)
+    env = ManipulationEnv(env_config, has_renderer=bool(person and person.render))
+    eval_env = ManipulationEnv(env_config)
     fit = {} if person is not None else load_fit(fitted)
     if person is None:
         supervisor = human_for_run(human, bundle, fit, human_config, seed=seed, env=env,
                                    panel=panel_config, participant=seed % panel_config.participants)
         on_step, participant = None, (supervisor.p.name if human == "panel" else human)
-    else:
-        supervisor, on_step, participant = _person_supervisor(person, env, env_config), person_pacer(env_config), person.participant
+    else:  # the takeover log's participant column: who it was
+        supervisor, on_step = _person_supervisor(person, env, env_config), person_pacer(env_config)
+        participant = person.participant
     spec = LearnerSpec.of(job.learner, obs_dim=demo_data.observations.shape[1], action_dim=action_dim,
                           demos=demo_data, seed=seed)
     learner = make_algorithm(algorithm, spec, settings["algorithm"])
@@ -89,7 +91,7 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
         "task": task, "algorithm": algorithm, "human": human, "scale": scale_label,
         "algorithm_style": {"label": ALGORITHMS[algorithm].label, "colour": ALGORITHMS[algorithm].colour},
         "settings": {**settings, "algorithm_config": to_jsonable(learner.config), "seed": seed},
-        "human_model": {"source": source, "parameters": human_config.parameters, "fitted": fitted,
+        "human_model": {"source": source, "parameters": None if person else human_config.parameters, "fitted": fitted,
                         "gate": to_jsonable(getattr(supervisor, "gate", None)),
                         # what the gate was fitted to (synthetic panel, collected, released)
                         "fit_data": fit.get("data_source") if getattr(supervisor, "gate", None) is not None else None,
