@@ -345,12 +345,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def _person_from_arguments(args: argparse.Namespace):
     """``--human person``'s PersonAtDevice from the person's options (refused for a simulated human), else None."""
-    from .humans.models import human_model_names
     from .jobs.run import PersonAtDevice
     from .runs.mixture import PERSON
+    from .settings_check import run_human_names
 
-    if args.human not in (*human_model_names(), PERSON):
-        raise InputError(f"--human {args.human!r}: expected one of {[*human_model_names(), PERSON]}")
+    if args.human not in run_human_names():  # before the options' checks, so a misspelt name is named as such
+        raise InputError(f"--human {args.human!r}: expected one of {list(run_human_names())}")
     person_options = {"--participant": args.participant, "--device": args.device,
                       "--release-steps": args.release_steps, "--no-render": args.no_render or None}
     if args.human != PERSON:

@@ -121,14 +121,22 @@ def _human_config(humans: dict):
                                                           if k in humans}, "humans")
 
 
-def _check_human(name: str, in_grid: bool = False) -> None:
+def run_human_names() -> tuple[str, ...]:
+    """Who may supervise a learning run: every simulated human model, or a real person live."""
     from .humans.models import human_model_names
     from .runs.mixture import PERSON
 
+    return (*human_model_names(), PERSON)
+
+
+def _check_human(name: str, in_grid: bool = False) -> None:
+    from .runs.mixture import PERSON
+
     if in_grid and name == PERSON:
+        simulated = [n for n in run_human_names() if n != PERSON]
         raise ConfigError(f"human model {PERSON!r}: a real person supervises a run live (steerbench run --human "
-                          f"{PERSON}), so it cannot be a run of the grid; expected one of {list(human_model_names())}")
-    known = list(human_model_names()) + [PERSON]  # the simulated models, or a real person live
+                          f"{PERSON}), so it cannot be a run of the grid; expected one of {simulated}")
+    known = list(run_human_names())
     if name not in known:
         raise ConfigError(f"human model {name!r}: expected one of {known}")
 

@@ -255,7 +255,7 @@ def target_sources(wildcards):
     if reproduction:
         paths, missing = reproduction_runs(wildcards.name)
         runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
-        paths = paths + [p for p in people_runs(wildcards.name, f"shipped/{REPRO}/runs") if p not in paths]
+        paths += people_runs(wildcards.name, f"shipped/{REPRO}/runs")
     else:
         runs = figure_runs(wildcards.name, RUNS)
         paths, missing = [f"{run_dir(SCALE, run)}/{TARGETS[wildcards.name].run_file}" for run in runs], []

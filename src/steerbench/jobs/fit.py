@@ -23,7 +23,8 @@ def fit_humans(tables: dict, config, scale: str, out_table: str | Path, out_fit:
     from ..provenance import provenance
 
     fit = fit_all(tables, config)
-    lengths = fit_segment_lengths(pd.concat(tables.values(), ignore_index=True), config.segment_quantile)
+    signals = pd.concat(tables.values(), ignore_index=True)
+    lengths = fit_segment_lengths(signals, config.segment_quantile)
     caption = data_caption(tables, scale)
     if out_candidates:
         from ..humans.candidates import best_candidate, candidates_markdown, compare_candidates
@@ -47,7 +48,7 @@ def fit_humans(tables: dict, config, scale: str, out_table: str | Path, out_fit:
         onset_tolerance=config.onset_tolerance,
         segment_lengths={"quantile": config.segment_quantile, "lengths": list(lengths.lengths)},
         data=caption,
-        data_source=data_source(pd.concat(tables.values(), ignore_index=True)),  # what the runs' gates were fitted to
+        data_source=data_source(signals),  # what the runs' gates were fitted to
         provenance=provenance(),
     )
     if out_fit:

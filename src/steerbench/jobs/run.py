@@ -74,14 +74,15 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
     demo_data = load_demos(demos, obs_dims=obs_key_dims(task), action_dim=action_dim)
     env = ManipulationEnv(env_config, has_renderer=bool(person and person.render))
     eval_env = ManipulationEnv(env_config)
-    fit = {} if person is not None else load_fit(fitted)
     if person is None:
+        fit = load_fit(fitted)
         supervisor = human_for_run(human, bundle, fit, human_config, seed=seed, env=env,
                                    panel=panel_config, participant=seed % panel_config.participants)
         on_step, participant = None, (supervisor.p.name if human == "panel" else human)
-    else:  # the takeover log's participant column: who it was
-        supervisor, on_step = _person_supervisor(person, env, env_config), person_pacer(env_config)
+    else:  # no fit (the person decides); the takeover log's participant column: who it was
+        fit, supervisor, on_step = {}, _person_supervisor(person, env, env_config), person_pacer(env_config)
         participant = person.participant
+    gate = getattr(supervisor, "gate", None)
     spec = LearnerSpec.of(job.learner, obs_dim=demo_data.observations.shape[1], action_dim=action_dim,
                           demos=demo_data, seed=seed)
     learner = make_algorithm(algorithm, spec, settings["algorithm"])
@@ -92,9 +93,9 @@ def learning_run(task: str, algorithm: str, human: str, seed: int, settings: dic
         "algorithm_style": {"label": ALGORITHMS[algorithm].label, "colour": ALGORITHMS[algorithm].colour},
         "settings": {**settings, "algorithm_config": to_jsonable(learner.config), "seed": seed},
         "human_model": {"source": source, "parameters": None if person else human_config.parameters, "fitted": fitted,
-                        "gate": to_jsonable(getattr(supervisor, "gate", None)),
+                        "gate": to_jsonable(gate),
                         # what the gate was fitted to (synthetic panel, collected, released)
-                        "fit_data": fit.get("data_source") if getattr(supervisor, "gate", None) is not None else None,
+                        "fit_data": fit.get("data_source") if gate is not None else None,
                         **({"participant": person.participant, "device": person.device} if person else {})},
         "experts": {"dir": expert_dir, "pi_star_step": star["step"],
                     "pi_star_test_success": star.get("test_success_rate"), "pi_h_step": human_policy["step"],

@@ -35,8 +35,8 @@ import pandas as pd
 
 from ..analysis.runs import area_under_curve
 from ..errors import InputError
-from .common import finish_figure, markdown_page, note_empty_cell, save_figure, shared_legend
 from ..runs.mixture import PERSON
+from .common import finish_figure, markdown_page, note_empty_cell, save_figure, shared_legend
 from .reference import PANEL, ReferenceHumans, resolve_reference
 from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
                          missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
@@ -50,6 +50,7 @@ def human_label(human: str, reference: ReferenceHumans | None = None) -> str:
     if human == REFERENCE:
         return (reference or ReferenceHumans()).label
     return HUMAN_LABELS.get(human, human)
+
 
 # The paper's Table 3 (Appendix A.3): the ranks (1 = best) of four algorithms over its two robomimic tasks under
 # real people intervening and under four simulated gating models, as printed.  Its reference column is real
