@@ -292,8 +292,9 @@ def test_a_persons_run_on_disk_is_read_by_the_reference_figures_and_never_made_b
     (person / "metrics.csv").write_text("env_step,success_rate,interventions,intervention_steps\n0,0.0,0,0\n")
     result = snakemake(workdir, "-n", "-p", "results/smoke/figures/fig6.pdf", "results/smoke/figures/fig5.pdf")
     assert result.returncode == 0, result.stderr
-    fig6, fig5 = [line for line in result.stdout.splitlines() if "steerbench figure fig6" in line or
-                  "steerbench figure fig5" in line]
+    lines = result.stdout.splitlines()  # the jobs print in no fixed order
+    [fig6] = [line for line in lines if "steerbench figure fig6 " in line]
+    [fig5] = [line for line in lines if "steerbench figure fig5 " in line]
     assert "runs/lift/steer/person/seed0/metrics.csv" in fig6  # fig6 shows the reference humans
     assert "/person/" not in fig5  # fig5 shows the default simulated human only
     assert "--human person" not in result.stdout  # the person's run is a source file, not a job
