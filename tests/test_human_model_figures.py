@@ -227,6 +227,25 @@ def test_real_peoples_runs_are_the_reference_on_a_task_where_every_algorithm_has
     assert "real people (collected runs, live) on lift, the synthetic panel (live) on can" in footnote
 
 
+def test_where_real_people_are_the_reference_the_panels_runs_still_missing_there_are_not_awaited(tmp_path, drawn):
+    # Lift: people's runs for both algorithms replace the panel, so the panel's runs not shipped on Lift are not
+    # waited for; Can's reference is the panel, and its missing run is
+    finals = {("lift", "person"): {"steer": 0.2, "hil": 0.7}, ("can", "panel"): {"steer": 0.6, "hil": 0.1},
+              ("lift", "panel"): {"steer": 0.9}}
+    folders = [write_run(tmp_path, task, a, h, 0, final) for (task, h), per in finals.items()
+               for a, final in per.items()]
+    sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can"),
+                      missing=("lift/hil/panel/seed0", "can/steer/panel/seed1"))
+    for name in ("table3", "fig6"):
+        target(name).render(sources, tmp_path / name, "test")
+    table3 = (tmp_path / "table3.md").read_text()
+    assert "Not ranked until all their runs have shipped: reference (real people: lift; synthetic panel: can) on can" \
+        in table3 and " on lift (" not in table3  # the people's Lift cell is ranked
+    assert "Runs not yet shipped (1): can: STEER seed 1." in table3
+    footnote = " ".join(t.get_text() for t in drawn[-1].texts).replace("\n", " ")
+    assert "Runs not yet shipped (1): can: STEER seed 1." in footnote
+
+
 def test_without_real_peoples_runs_the_reference_is_the_panel_and_the_caption_says_how_to_add_them():
     from steerbench.plots.reference import ReferenceHumans, resolve_reference
 

@@ -87,7 +87,8 @@ def _shown(target, sources) -> tuple[pd.DataFrame, ReferenceHumans | None]:
 
 def _caption(metrics: pd.DataFrame, scale: str, sources, what: str, reference: ReferenceHumans | None) -> str:
     """The footnote: scale and seeds, what is drawn, who the reference humans are (where shown), the missing runs."""
-    missing = missing_runs_text([parse_run_name(name) for name in sources.missing], sources.no_expert)
+    missing = [parse_run_name(name) for name in sources.missing]
+    missing = missing_runs_text(reference.awaited(missing) if reference else missing, sources.no_expert)
     said = reference.text if reference else None
     return " ".join(filter(None, [runs_caption(metrics, scale, reference), what, said, missing]))
 
@@ -223,9 +224,7 @@ def complete_cells(metrics: pd.DataFrame, missing: list[dict], reference: Refere
     for all its runs (the caption says which wait, and how many have shipped).
     """
     waiting: dict[tuple[str, str], int] = {}
-    for run in missing:
-        if run["human"] == REFERENCE and reference and run["task"] in reference.people:
-            continue  # the panel's runs are not the reference there: real people's are
+    for run in reference.awaited(missing) if reference else missing:
         waiting[(run["human"], run["task"])] = waiting.get((run["human"], run["task"]), 0) + 1
     cells = pd.Series(list(zip(metrics["human"], metrics["task"])), index=metrics.index)
     shipped = metrics.drop_duplicates(["human", "task", "algorithm", "seed"]).groupby(["human", "task"]).size()

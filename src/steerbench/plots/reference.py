@@ -38,6 +38,11 @@ class ReferenceHumans:
         return ReferenceHumans(tuple(t for t in self.people if t in tasks), tuple(t for t in self.panel if t in tasks),
                                {t: a for t, a in self.incomplete.items() if t in tasks})
 
+    def awaited(self, missing: list[dict]) -> list[dict]:
+        """The runs of ``missing`` (parsed run names) that the figure still waits for: the panel's runs on a
+        task whose reference is real people are not among them (people's runs replace them there)."""
+        return [run for run in missing if not (run["human"] == PANEL and run["task"] in self.people)]
+
     def _say(self, people: str, panel: str, mixed: str) -> str:
         """``people`` when every task's reference is real people, ``panel`` when none is, else ``mixed``
         with ``{people}`` and ``{panel}`` filled with the tasks of each."""

@@ -318,6 +318,7 @@ def render_run_curves(target, sources, out_stem: Path, scale: str) -> list[Path]
         metrics, reference = resolve_reference(metrics[metrics["algorithm"].isin(target.algorithms)])
     metrics = metrics[metrics["human"] == target.human]
     missing = [parse_run_name(name) for name in sources.missing]
+    missing = reference.awaited(missing) if reference else missing
     options = target.options
     caption = " ".join(filter(None, [runs_caption(metrics, scale, reference), options.get("note"),
                                      reference.text if reference else None,
