@@ -36,7 +36,7 @@ nav:
       - Tasks, scripted experts, demonstrations: tasks.md
       - RLPD experts: experts.md
       - Simulated humans: humans.md
-      - Human data, Table 1, collecting: human_data.md
+      - Intervention data (synthetic panel), Table 1, collecting: human_data.md
       - The runs and the algorithms: runs.md
       - Reproduction, Fig. 5, Fig. 10: reproduction.md
       - Statistics: statistics.md
