@@ -335,7 +335,7 @@ scales:
       bc: {hidden_dims: [32, 32], batch_size: 16}
   lite:                  # the recipe chosen by experiment (docs/expert_recipes.md); experts ship in experts/lite/
     resources:           # about twice the run times measured on one core (README, "On a cluster")
-      demos: {runtime: {lift: 10, can: 20, square: 30}, mem_mb: 4000}      # 25 / 100 / 100 demos at 1-1.6 s each
+      demos: {runtime: {lift: 10, can: 20, square: 30}, mem_mb: 4000}      # 25 / 100 / 200 demos at 1-1.6 s each
       expert: {runtime: {lift: 30, can: 120, square: 420}, mem_mb: 8000}   # measured 12 min (Lift), 60 min (Can),
                          # about 3.5 h (Square, R14: 110 min of training, 76 of distillation, 25 of selection and test)
       panel: {runtime: 60, mem_mb: 8000}
