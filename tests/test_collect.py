@@ -381,7 +381,6 @@ def test_a_person_at_a_device_supervises_a_learning_run_live(tmp_path, monkeypat
     rows = pd.read_csv(out / "metrics.csv").to_dict("records")
     assert [row["env_step"] for row in rows] == [0, 30, 60]
     assert rows[-1]["interventions"] == 2 and rows[-1]["intervention_steps"] == 8  # 4 steps in each episode
-    person = run_job.PersonAtDevice("P1", "keyboard", release_steps=0, render=False)
     assert len(paced) == 60  # every training step held to the control rate
     record = json.loads((out / "run.json").read_text())
     assert record["human"] == "person"
@@ -391,6 +390,7 @@ def test_a_person_at_a_device_supervises_a_learning_run_live(tmp_path, monkeypat
     log = pd.read_parquet(out / "takeovers.parquet")
     assert set(log["source"]) == {"collected"} and set(log["participant"]) == {"P1"}
     assert log.loc[log["intervening"], "t"].tolist() == [3, 4, 5, 6] * 2
+    person = run_job.PersonAtDevice("P1", "keyboard", release_steps=0, render=False)
     with pytest.raises(InputError, match="a person at a device is given exactly when the human is 'person'"):
         run_job.learning_run("lift", "hg_dagger", "stagnation", 0, settings, str(demos), str(ROOT / "experts/lite/lift"),
                              str(tmp_path / "no_fit.json"), str(tmp_path / "x"), person=person)

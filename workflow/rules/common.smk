@@ -205,21 +205,22 @@ def shipped_run_file(run, file):
 
 
 def reproduction_runs(name):
-    """(run files, runs still missing) of a reproduction target: the shipped runs at figures.scale,
-    or this DAG's own when it runs at that scale.  A target renders from the shipped subset and its caption
-    lists the rest; with none shipped, the error says how to compute them."""
+    """(run files, runs still missing, all its runs) of a reproduction target: the shipped runs at
+    figures.scale, or this DAG's own when it runs at that scale.  A target renders from the shipped subset and
+    its caption lists the rest; with none shipped, the error says how to compute them."""
     runs, file = figure_runs(name, run_grid(resolved_config(REPRO))), TARGETS[name].run_file
+    shipped = [os.path.isfile(shipped_run_file(r, file)) for r in runs]
     if REPRO == SCALE:
-        return [shipped_run_file(r, file) if os.path.isfile(shipped_run_file(r, file)) else f"{run_dir(SCALE, r)}/{file}"
-                for r in runs], []
-    paths = [shipped_run_file(r, file) for r in runs if os.path.isfile(shipped_run_file(r, file))]
+        return [shipped_run_file(r, file) if is_shipped else f"{run_dir(SCALE, r)}/{file}"
+                for r, is_shipped in zip(runs, shipped)], [], runs
+    paths = [shipped_run_file(r, file) for r, is_shipped in zip(runs, shipped) if is_shipped]
     if not paths:
         raise ValueError(
             f"figures/{name} is the {REPRO} reproduction, but none of its {len(runs)} runs' {file} is shipped under "
             f"shipped/{REPRO}/runs/ ({runs_summary(runs)}); recompute them with: snakemake --cores 2 "
             f"figures/{name}.pdf --config scale={REPRO}"
         )
-    return paths, [r for r in runs if not os.path.isfile(shipped_run_file(r, file))]
+    return paths, [r for r, is_shipped in zip(runs, shipped) if not is_shipped], runs
 
 
 def runs_summary(runs):
@@ -253,8 +254,7 @@ def target_sources(wildcards):
         signals = reproduction_signals() if reproduction else {task: signals_file(task) for task in HUMAN_TASKS}
         return list(signals.values()), "--signals " + " ".join(f"{t}={p}" for t, p in signals.items())
     if reproduction:
-        paths, missing = reproduction_runs(wildcards.name)
-        runs = figure_runs(wildcards.name, run_grid(resolved_config(REPRO)))
+        paths, missing, runs = reproduction_runs(wildcards.name)
         paths += people_runs(wildcards.name, f"shipped/{REPRO}/runs")
     else:
         runs = figure_runs(wildcards.name, RUNS)
