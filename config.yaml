@@ -168,7 +168,8 @@ humans:                  # when and how people take over: intervention data, gat
   fit:                   # fitting the gates to the data (Table 1, Appendix B.2.3)
     onset_tolerance: 5   # steps within which a predicted takeover counts as matching an onset
     segment_quantile: 0.75  # simulated takeovers draw lengths from the bottom 75 % of the observed ones (B.2.2)
-    gates: [stagnation, q_value, action_diff, random, boltzmann, probit]
+    gates: null          # the gates fitted and listed in Table 1; null: every registered gate (humans/gates/) but
+                         # those timed by another's fit (perfect_expert), in registration order; or a list of names
     grids: {}            # {gate: {shape parameter: [values]}} to replace a gate's default grid (see its module)
   collect:               # live collection from a person (rule collect_interventions; not in `all`)
     device: keyboard     # keyboard | spacemouse (robosuite's drivers: pynput; spacemouse also hidapi)

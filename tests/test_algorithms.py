@@ -54,7 +54,7 @@ def rows(buffer) -> np.ndarray:
 
 def test_registry_has_the_papers_algorithms_and_their_variants():
     assert {"steer", "steer_no_decay", "hil", "hg_dagger", "hg_dagger_no_offline", "rlif",
-            "rlif_task_reward", "pvp", "iwr", "sirius"} == set(ALGORITHMS)
+            "rlif_task_reward", "pvp", "iwr", "sirius"} <= set(ALGORITHMS)  # and any added since
     assert algorithm_config("steer_no_decay").decay == 0.0
     assert algorithm_config("steer").decay == 5e-4
     assert algorithm_config("rlif_task_reward").task_reward is True

@@ -16,7 +16,7 @@ def history(**signals):
 
 
 def test_every_design_name_is_registered():
-    assert set(GATES) == {"stagnation", "q_value", "action_diff", "random", "boltzmann", "probit", "perfect_expert"}
+    assert {"stagnation", "q_value", "action_diff", "random", "boltzmann", "probit", "perfect_expert"} <= set(GATES)
 
 
 def test_stagnation_defaults_are_the_paper_fit():

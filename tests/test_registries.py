@@ -14,8 +14,9 @@ from steerbench.algorithms import ALGORITHMS
 from steerbench.algorithms.base import register
 from steerbench.algorithms.hil import HIL
 from steerbench.config import ConfigError, deep_merge, resolve_scale, run_grid
-from steerbench.humans.gates import GATES, FITTED_GATES
+from steerbench.humans.gates import GATES, fitted_gates
 from steerbench.humans.gates.base import register as register_gate
+from steerbench.humans.fitting import FitConfig
 from steerbench.humans.gates.random import RandomGate
 from steerbench.humans.models import fitted_as, human_model_names
 from steerbench.plots.run_curves import ALGORITHM_STYLE, draw_run_curves, read_run_metrics
@@ -27,11 +28,18 @@ SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text
 
 
 def test_the_plots_style_table_mirrors_the_algorithm_registry():
-    assert {name: (entry.label, entry.colour) for name, entry in ALGORITHMS.items()} == ALGORITHM_STYLE
+    from steerbench.plots.registry import TARGETS
+
+    registry = {name: (entry.label, entry.colour) for name, entry in ALGORITHMS.items()}
+    assert {name: registry.get(name) for name in ALGORITHM_STYLE} == ALGORITHM_STYLE  # no entry drifts or is stale
+    # every algorithm a target shows has its style before any of its runs (whose run.json carries it) exists
+    assert {name for target in TARGETS.values() for name in target.algorithms} <= set(ALGORITHM_STYLE)
 
 
 def test_table1_fits_every_registered_gate_but_those_timed_by_another():
-    assert FITTED_GATES == ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")
+    paper_and_variants = ("stagnation", "q_value", "action_diff", "random", "boltzmann", "probit")
+    assert [name for name in fitted_gates() if name in paper_and_variants] == list(paper_and_variants)  # Table 1 order
+    assert "perfect_expert" in GATES and "perfect_expert" not in fitted_gates()
     assert fitted_as() == {"perfect_expert": "stagnation"}
     assert set(GATES) <= set(human_model_names())
 
@@ -63,6 +71,7 @@ def test_a_new_algorithm_and_gate_need_one_module_and_one_config_block_each(thro
     jsonschema.validate(config, SCHEMA)  # the schema knows shapes, not names
     resolved = resolve_scale(config, "smoke")
     check_every_job(resolved)  # every name and block typed against the registries
+    assert "always_half" in FitConfig().gates  # fitted and in Table 1 without another edit
     assert {(r["algorithm"], r["human"]) for r in run_grid(resolved)} == {("throwaway", "always_half"),
                                                                           ("steer", "always_half")}
     # the figure's legend takes the label each run recorded from the registry
@@ -75,6 +84,28 @@ def test_a_new_algorithm_and_gate_need_one_module_and_one_config_block_each(thro
     fig = draw_run_curves(read_run_metrics([folder / "metrics.csv"]), ["throwaway"], "t", "c")
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["Throwaway"]
     assert fig.axes[0].get_lines()[0].get_color() == "#123456"
+
+
+def test_an_algorithm_class_without_the_config_its_family_reads_is_refused_when_registered():
+    from steerbench.algorithms.base import BCLearner
+
+    class NoConfig(HIL):
+        Config = None
+
+    with pytest.raises(TypeError, match=r"algorithm 'no_config': NoConfig needs `Config = <its frozen config "
+                                        r"dataclass>`, the fields of config.yaml's algorithms.no_config block"):
+        register("no_config")(NoConfig)
+
+    @dataclass(frozen=True)
+    class ThinConfig:
+        with_demos: bool = True
+
+    class Thin(BCLearner):
+        Config = ThinConfig
+
+    with pytest.raises(TypeError, match=r"ThinConfig lacks field\(s\) \['updates_per_step'\], which every BCLearner"):
+        register("thin")(Thin)
+    assert "no_config" not in ALGORITHMS and "thin" not in ALGORITHMS
 
 
 def test_an_unregistered_name_or_a_bad_block_stops_the_dag_by_name():

@@ -57,3 +57,20 @@ def test_a_grid_asking_for_a_real_persons_runs_is_refused_before_any_job():
     with pytest.raises(ConfigError, match=r"human model 'person': a real person supervises a run live .*cannot be "
                                           r"a run of the grid"):
         check_every_job(resolved, "config (scale lite)")
+
+
+def test_a_grid_run_whose_gate_the_fit_leaves_out_is_refused_before_any_job():
+    resolved = resolve_scale(CONFIG, "lite")
+    resolved["humans"]["fit"]["gates"] = ["q_value"]
+    resolved["runs"]["grid"] = [{"tasks": ["lift"], "algorithms": ["steer"], "humans": ["boltzmann", "perfect_expert"],
+                                 "seeds": [0]}]
+    with pytest.raises(ConfigError) as raised:
+        check_every_job(resolved, "config (scale lite)")
+    message = str(raised.value)
+    assert ("humans.fit.gates: the grid's runs with human model 'boltzmann' take their parameters from its fit, "
+            "which this list leaves out (['q_value']); add 'boltzmann' to it") in message
+    assert "human model 'perfect_expert' take their parameters from the fit of gate 'stagnation'" in message
+    resolved["humans"]["parameters"] = "config"  # the gates' parameters from humans.gates: nothing to fit
+    check_every_job(resolved)
+    resolved["humans"]["parameters"], resolved["humans"]["fit"]["gates"] = "fitted", None  # null: every gate
+    check_every_job(resolved)

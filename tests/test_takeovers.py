@@ -5,7 +5,7 @@ import pytest
 
 from steerbench.agents.sac import SACAgent, SACConfig
 from steerbench.experts.bundle import ExpertBundle
-from steerbench.humans.gates import make_gate
+from steerbench.humans.gates import GATES, make_gate
 from steerbench.runs.mixture import Decision, RolloutMixture
 from steerbench.humans.signals import SIGNALS, compute_signals, signal_step
 from steerbench.humans.simulated import SimulatedHuman
@@ -137,23 +137,44 @@ def test_perfect_expert_corrects_with_pi_star_and_noise_is_seeded(bundle):
     assert not np.allclose(actions[0], bundle.pi_star(obs[None])[0])
 
 
-def test_the_online_gate_matches_the_gate_on_the_whole_episode(bundle):
+@pytest.mark.parametrize("name", sorted(GATES))
+def test_every_gate_decides_online_as_it_does_on_the_whole_episode(bundle, name):
+    """The contract a gate module signs: fitting hands a gate every signal over whole episodes, a run only the
+    signals it declares (``signals``) over the last ``window`` + 1 steps; the two must give the same g."""
     rng = np.random.default_rng(3)
     obs = rng.normal(size=(30, OBS_DIM)).astype(np.float32)
     actions = rng.uniform(-1, 1, size=(30, ACT_DIM)).astype(np.float32)
-    gate = make_gate("stagnation", {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1})
+    gate = make_gate(name, {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1} if name == "stagnation" else None)
     human = SimulatedHuman(gate, bundle, SegmentLengths((3,)), seed=2)
     human.reset(0)
     online = {}
     for t in range(30):
         before = human.decisions_made
-        human.decide(obs[t], actions[t])
+        human.decide(obs[t], actions[t])  # a KeyError here: the gate reads a signal it does not declare
         if human.decisions_made > before:  # a decision step (outside a takeover)
             online[t] = human.last_probability
-    batched = gate.probability({"v_star": compute_signals(bundle, obs, actions, ("v_star",))["v_star"], "t": np.arange(30)})
-    assert any(t < 4 for t in online) and any(t >= 4 for t in online) and len(online) < 30  # it also took over
+    batched = gate.probability({**compute_signals(bundle, obs, actions), "t": np.arange(30)})
+    assert any(t > gate.window for t in online)  # decisions with a full window of history
+    # float32 networks on one state and on a batch differ in the last bits, which a sharp link (boltzmann's
+    # 1 / temperature = 50) amplifies to 1e-5 relative; a window shorter than what the gate reads is far more.
     for t, p in online.items():
-        assert p == pytest.approx(batched[t]), t
+        assert p == pytest.approx(batched[t], rel=1e-3, abs=1e-9), (name, t)
+
+
+def test_the_stagnation_human_decides_before_and_after_its_window_fills_and_takes_over(bundle):
+    rng = np.random.default_rng(3)
+    obs = rng.normal(size=(30, OBS_DIM)).astype(np.float32)
+    actions = rng.uniform(-1, 1, size=(30, ACT_DIM)).astype(np.float32)
+    human = SimulatedHuman(make_gate("stagnation", {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1}), bundle,
+                           SegmentLengths((3,)), seed=2)
+    human.reset(0)
+    decided = []
+    for t in range(30):
+        before = human.decisions_made
+        human.decide(obs[t], actions[t])
+        if human.decisions_made > before:
+            decided.append(t)
+    assert any(t < 4 for t in decided) and any(t >= 4 for t in decided) and len(decided) < 30  # it also took over
 
 
 def test_stagnation_human_decides_from_its_history_window(bundle):

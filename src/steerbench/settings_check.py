@@ -109,7 +109,8 @@ def _check_algorithm_blocks(resolved: dict) -> None:
 
     for name in resolved.get("algorithms") or {}:
         if name not in ALGORITHMS:
-            raise ConfigError(f"algorithms.{name}: not a registered algorithm; registered: {sorted(ALGORITHMS)}")
+            raise ConfigError(f"algorithms.{name}: not a registered algorithm; registered: {sorted(ALGORITHMS)} "
+                              f"(a new one's module must be imported in algorithms/__init__.py)")
         for task in resolved["tasks"]:
             algorithm_config(name, algorithm_block_for_task(resolved, name, task))
 
@@ -141,6 +142,21 @@ def _check_human(name: str, in_grid: bool = False) -> None:
         raise ConfigError(f"human model {name!r}: expected one of {known}")
 
 
+def _check_fitted(name: str, fit, humans: dict) -> None:
+    """A grid run's gate whose parameters come from the fit (humans.parameters: fitted) must be one it fits."""
+    from .humans.gates import GATES
+    from .humans.models import fitted_as
+
+    if name not in GATES or humans.get("parameters", "fitted") != "fitted":
+        return
+    source = fitted_as().get(name, name)
+    if source not in fit.gates:
+        by = f"the fit of gate {source!r}" if source != name else "its fit"
+        raise ConfigError(f"humans.fit.gates: the grid's runs with human model {name!r} take their parameters from "
+                          f"{by}, which this list leaves out ({list(fit.gates)}); add {source!r} to it (or set it "
+                          f"to null: every registered gate), or give the runs humans.parameters: config")
+
+
 def check_every_job(resolved: dict, where: str = "config") -> None:
     """Build every job's typed settings for this resolved scale; one ConfigError naming each bad setting."""
     from .data.scripted_demos import demo_job_from_settings
@@ -166,7 +182,8 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
     humans = resolved.get("humans", {})
     attempt("humans.gates", lambda: _human_config(humans))
     attempt("panel", lambda: dataclass_from_mapping(PanelConfig, humans.get("panel", {}), "humans.panel"))
-    attempt("fit-humans", lambda: dataclass_from_mapping(FitConfig, humans.get("fit", {}), "humans.fit"))
+    fit = []
+    attempt("fit-humans", lambda: fit.append(dataclass_from_mapping(FitConfig, humans.get("fit", {}), "humans.fit")))
     runs = []
     attempt("runs.grid", lambda: runs.extend(run_grid(resolved)))
     # A run's settings depend on its task and algorithm only; its human adds just a name to check.
@@ -179,6 +196,8 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
             jobs_of.setdefault(message, []).append(f"run {task}/{algorithm}")
     for human in dict.fromkeys(run["human"] for run in runs):
         attempt("runs.grid", lambda: _check_human(human, in_grid=True))
+        if fit:
+            attempt("fit-humans", lambda: _check_fitted(human, fit[0], humans))
     if jobs_of:
         lines = [f"{message}  [{', '.join(jobs[:3])}{f' and {len(jobs) - 3} more' if len(jobs) > 3 else ''}]"
                  for message, jobs in jobs_of.items()]

@@ -247,7 +247,7 @@ $defs:
         properties:
           onset_tolerance: {type: integer, minimum: 0}
           segment_quantile: {type: number, exclusiveMinimum: 0, maximum: 1}
-          gates: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
+          gates: {type: [array, "null"], items: {type: string}, minItems: 1, uniqueItems: true}
           grids: {type: object}
       collect:
         type: object

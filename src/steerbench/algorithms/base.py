@@ -21,16 +21,17 @@ every minibatch from the demos: ``agents/sac.py``); STEER, HIL and RLIF are
 small subclasses.  :class:`BCLearner` is behaviour cloning of the same
 tanh-Gaussian actor on a growing labelled dataset; HG-DAgger is one.
 
-Adding an algorithm is one module in this package: a frozen config dataclass,
-a subclass that overrides ``route`` (and at most one loss term), and
-``@register("name")``; its settings go in ``config.yaml`` under
-``algorithms.<name>``.
+Adding an algorithm is one module in this package, imported in its
+``__init__.py``: a frozen config dataclass (the class's ``Config``), a
+subclass that overrides ``route`` (and at most one loss term), and
+``@register("name", label, colour)``; its settings go in ``config.yaml`` under
+``algorithms.<name>`` (docs/runs.md, "Adding an algorithm", has every step).
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -86,7 +87,8 @@ class Algorithm(ABC):
     """A :class:`~steerbench.runs.learner.Learner` with its config; ``name`` is its registry name."""
 
     name: ClassVar[str] = ""
-    Config: ClassVar[type]
+    Config: ClassVar[type]  # its frozen config dataclass (the block ``algorithms.<name>`` of config.yaml)
+    required_config: ClassVar[tuple[str, ...]] = ()  # fields its family reads from every member's Config
 
     def __init__(self, spec: LearnerSpec, config):
         self.spec = spec
@@ -140,13 +142,23 @@ ALGORITHMS: dict[str, Registered] = {}
 def register(name: str, label: str | None = None, colour: str | None = None, **defaults):
     """Register the decorated class under ``name`` (several names: variants with their own defaults).
 
-    ``label`` and ``colour`` are how figures show it; each run records them in its run.json, so a
-    new algorithm appears in every legend without another edit.
+    ``label`` and ``colour`` are how figures show it; each run records them in its run.json, so the
+    figures that show a new algorithm's runs draw it so without another edit (which figures show which
+    algorithms is ``plots/registry.py``'s choice).
     """
 
     def decorate(cls):
         if name in ALGORITHMS:
             raise ValueError(f"algorithm {name!r} registered twice")
+        config = getattr(cls, "Config", None)
+        if not (isinstance(config, type) and is_dataclass(config)):
+            raise TypeError(f"algorithm {name!r}: {cls.__name__} needs `Config = <its frozen config dataclass>`, "
+                            f"the fields of config.yaml's algorithms.{name} block")
+        absent = [f for f in cls.required_config if f not in {g.name for g in fields(config)}]
+        if absent:
+            family = next(c for c in cls.__mro__ if "required_config" in vars(c))
+            raise TypeError(f"algorithm {name!r}: {config.__name__} lacks field(s) {absent}, which every "
+                            f"{family.__name__} reads")
         unknown = set(defaults) - {f.name for f in fields(cls.Config)}
         if unknown:
             raise ValueError(f"algorithm {name!r}: defaults for unknown config fields {sorted(unknown)}")
@@ -353,8 +365,9 @@ class BCLearner(Algorithm):
     (``route``) and with which weight.
     """
 
+    required_config = ("with_demos", "updates_per_step")  # the demos start the data; gradient steps per env step
+
     def __init__(self, spec: LearnerSpec, config):
-        """``config`` has ``with_demos`` (the demos start the data) and ``updates_per_step``."""
         super().__init__(spec, config)
         self.agent = BCAgent.create(spec.seed, spec.obs_dim, spec.action_dim, spec.bc)
         self.data = LabelledData(spec.obs_dim, spec.action_dim)

@@ -31,12 +31,11 @@ import pandas as pd
 from ..analysis.onsets import OnsetCounts, OnsetIndex, expected_counts, rule_counts
 from ..data.interventions import EPISODE_KEY, takeover_segments
 from ..envs.tasks import obs_key_dims
-from .gates import FITTED_GATES, GATES, Gate, make_gate
+from .gates import GATES, Gate, fitted_gates, make_gate
 from .signals import SIGNALS, compute_signals
 from .takeover import SegmentLengths
 from ..errors import InputError
 
-TABLE1_GATES = FITTED_GATES  # every registered gate that is fitted, in the registry's order
 # Table 1 of the paper (held-out human data); the paper reports no F1 and no other gates.
 PAPER_TABLE1 = {
     "stagnation": {"precision": 0.141, "recall": 0.599},
@@ -52,10 +51,12 @@ class FitConfig:
 
     onset_tolerance: int = 5  # steps within which a predicted takeover counts as matching an onset
     segment_quantile: float = 0.75  # simulated takeovers draw from the bottom 75 % of observed lengths
-    gates: tuple[str, ...] = TABLE1_GATES  # gates fitted and listed in Table 1
+    gates: tuple[str, ...] | None = None  # gates fitted and listed in Table 1; None: every gate fitted on its own
     grids: dict = field(default_factory=dict)  # {gate: {param: [values]}}; unset: each gate's default_grid
 
     def __post_init__(self) -> None:
+        if self.gates is None:  # the registry's list, so that a new gate module is fitted without another edit
+            object.__setattr__(self, "gates", fitted_gates())
         if not self.gates:
             raise ValueError("fit.gates: expected at least one gate")
         if self.onset_tolerance < 0:

@@ -72,7 +72,8 @@ def fitted_gate(name: str, fit: dict, where: str = "fitted.json"):
         return make_gate("stagnation", candidates[name]["params"])
     source = fitted_as().get(name, name)
     if source not in fit["gates"]:
-        raise InputError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])})")
+        raise InputError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])}); "
+                         f"list it in humans.fit.gates (null: every registered gate) and refit (rule fit_humans)")
     return make_gate(name, fit["gates"][source]["params"])
 
 
@@ -91,7 +92,8 @@ class SimulatedHumanConfig:
             raise ValueError(f"humans.action_noise: expected a standard deviation >= 0, got {self.action_noise}")
         for name, params in self.gates.items():  # every block typed now, not when a run first builds its gate
             if name not in GATES:
-                raise ConfigError(f"humans.gates.{name}: not a registered gate; registered: {sorted(GATES)}")
+                raise ConfigError(f"humans.gates.{name}: not a registered gate; registered: {sorted(GATES)} "
+                                  f"(a new one's module must be imported in humans/gates/__init__.py)")
             make_gate(name, params)
 
 

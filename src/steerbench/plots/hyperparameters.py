@@ -14,7 +14,6 @@ run count.
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import pandas as pd
@@ -23,9 +22,9 @@ from ..errors import InputError
 from ..fileio import atomic_write_text
 from .common import markdown_page
 from .paper_table4 import PAPER_TABLE4
-from .run_curves import TASK_ORDER, algorithm_labels
+from .run_curves import TASK_ORDER, algorithm_labels, run_file_pattern
 
-RUN_RECORD_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/run\.json$")
+RUN_RECORD_PATH = run_file_pattern("run.json")
 
 
 # The other recorded settings, section by section: (section, prefix in run.json, per algorithm?)

@@ -25,13 +25,24 @@ from .common import finish_figure, note_empty_cell, save_figure, shared_legend
 from .paper_table4 import paper_value
 from .reference import PANEL, ReferenceHumans, resolve_reference
 
-RUN_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/metrics\.csv$")
+# A run's folder under runs/: task/algorithm/human/seed<n>, each name as the config schema allows it.
+NAME = "[a-z][a-z0-9_]*"
+RUN_NAME = rf"(?P<task>{NAME})/(?P<algorithm>{NAME})/(?P<human>{NAME})/seed(?P<seed>\d+)"
+
+
+def run_file_pattern(file: str) -> re.Pattern:
+    """Matches the path of one run's ``file`` (metrics.csv, run.json, ...), capturing the run's parts."""
+    return re.compile(rf"runs/{RUN_NAME}/{re.escape(file)}$")
+
+
+RUN_PATH = run_file_pattern("metrics.csv")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
 TASK_ORDER = ("lift", "can", "square")
 # name: (legend label, colour) of the registered algorithms (algorithms/, `@register(name, label, colour)`),
-# the Okabe-Ito colour-blind-safe palette; a test keeps this mirror equal to the registry, which plotting
-# cannot import (it would load JAX).  Each run also records its algorithm's label and colour in run.json,
-# which take precedence, so an algorithm added later needs no edit here.
+# the Okabe-Ito colour-blind-safe palette; a mirror, because plotting cannot import the registry (it would
+# load JAX).  A test keeps each entry equal to the registry's and asks for one for every algorithm a target
+# of plots/registry.py shows.  Each run also records its algorithm's label and colour in run.json, which
+# take precedence, so a figure drawing runs of an algorithm without an entry still labels it right.
 ALGORITHM_STYLE = {
     "steer": ("STEER", "#D55E00"),
     "steer_no_decay": ("STEER w/o decay", "#E69F00"),
@@ -218,7 +229,7 @@ def empty_panel(ax, task: str, missing, no_expert=()) -> None:
 
 def parse_run_name(name: str) -> dict:
     """``task/algorithm/human/seed<n>`` (a run's folder under ``runs/``) as a dict."""
-    match = re.fullmatch(r"(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)", name)
+    match = re.fullmatch(RUN_NAME, name)
     if match is None:
         raise InputError(f"--missing: {name!r} is not a run name (expected task/algorithm/human/seed<n>)")
     return {**match.groupdict(), "seed": int(match["seed"])}

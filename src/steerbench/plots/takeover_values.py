@@ -16,7 +16,6 @@ critic's values), found beside its ``metrics.csv``.
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -25,10 +24,9 @@ import pandas as pd
 
 from ..errors import InputError
 from .common import finish_figure, markdown_page, save_figure, shared_legend
-from .run_curves import TASK_ORDER, algorithm_labels, algorithm_styles, empty_panel, missing_runs_text, parse_run_name
+from .run_curves import TASK_ORDER, algorithm_labels, algorithm_styles, empty_panel, missing_runs_text, parse_run_name, run_file_pattern
 
-POINTS_PATH = re.compile(r"runs/(?P<task>[a-z_]+)/(?P<algorithm>[a-z_]+)/(?P<human>[a-z0-9_]+)/seed(?P<seed>\d+)/"
-                         r"takeover_points\.csv$")
+POINTS_PATH = run_file_pattern("takeover_points.csv")
 POINT_COLUMNS = ("env_step", "q_star_human", "q_star_pi_star", "q_star_final", "q_final_final", "q_final_human")
 MIN_REFERENCE = 1e-3  # Q*(s, pi*(s)) below this gives no ratio (a state from which pi* almost never succeeds)
 BINS = 10

@@ -9,11 +9,13 @@ decorated with ``@register("<name>")``, with ``condition`` and ``probability``
 from . import stagnation, q_value, action_diff, random, boltzmann, probit, perfect_expert  # noqa: F401, I001
 from .base import GATES, Gate, register
 
-__all__ = ["GATES", "FITTED_GATES", "Gate", "register", "make_gate"]
+__all__ = ["GATES", "Gate", "register", "make_gate", "fitted_gates"]
 
-# The gates fitting fits and Table 1 lists, in registration order (the import order above, the paper's
-# Table 1 order): all but those whose timing is another gate's fit (perfect_expert).
-FITTED_GATES = tuple(name for name, gate in GATES.items() if gate.fitted_as is None)
+
+def fitted_gates() -> tuple[str, ...]:
+    """The gates fitting fits and Table 1 lists by default, in registration order (the import order above, the
+    paper's Table 1 order): every registered gate but those whose timing is another gate's fit (perfect_expert)."""
+    return tuple(name for name, gate in GATES.items() if gate.fitted_as is None)
 
 
 def make_gate(name: str, params: dict | None = None) -> Gate:

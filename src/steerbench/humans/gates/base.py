@@ -17,6 +17,20 @@ episode or many concatenated; the training loop passes the current episode's
 history and reads the last entry.  Randomness lives in the caller
 (:class:`steerbench.humans.simulated.SimulatedHuman` draws against g with its
 seeded generator), so gates stay pure.
+
+What a run hands a gate is less than what fitting does, so a gate declares it:
+
+- ``signals``: the names it reads (of :data:`steerbench.humans.signals.SIGNALS`);
+  fitting passes all of them, a run computes only these, every step;
+- ``window``: how many steps back it reads (``lagged(..., k)`` needs k); a run
+  keeps ``window`` + 1 steps of history, fitting whole episodes.
+
+A test runs every registered gate both ways and compares g
+(``tests/test_takeovers.py``).  What fitting sets is declared too:
+``shape_params`` with ``default_grid`` (chosen by the F1 of ``condition``),
+``rate_params`` with ``calibrated`` (by likelihood); a gate with neither is
+fitted as it is, with its defaults.  ``TwoRateGate`` and ``ChoiceGate`` below
+implement both for the common shapes.
 """
 
 from __future__ import annotations
