@@ -20,8 +20,8 @@ report: "workflow/report/workflow.rst"
 
 wildcard_constraints:
     task="|".join(ALL_TASKS),
-    algorithm="[a-z][a-z0-9_]*",  # the names config.schema.yaml allows
-    human="(?!person(?![a-z0-9_]))[a-z][a-z0-9_]*",  # not `person`: a real person's runs are made live, never by a rule
+    algorithm=NAME,  # the names config.schema.yaml allows (plots/registry.py)
+    human=f"(?!person(?![a-z0-9_])){NAME}",  # not `person`: a real person's runs are made live, never by a rule
     seed=r"\d+",
 
 

@@ -131,6 +131,21 @@ def test_a_task_without_runs_gets_a_panel_that_says_so_and_the_footnote_names_wh
         parse_run_name("square/steer/seed0")
 
 
+def test_run_names_with_digits_are_runs_as_the_config_schema_allows_them(tmp_path):
+    from steerbench.plots.run_curves import RUN_PATH, parse_run_name, read_run_metrics
+
+    assert parse_run_name("lift/steer2/gate3/seed0") == {"task": "lift", "algorithm": "steer2", "human": "gate3",
+                                                         "seed": 0}
+    assert RUN_PATH.search("results/lite/runs/lift/steer2/gate3/seed4/metrics.csv")["algorithm"] == "steer2"
+    folder = tmp_path / "runs/lift/steer2/gate3/seed0"
+    folder.mkdir(parents=True)
+    pd.DataFrame({"env_step": [0, 100], "success_rate": [0.0, 0.5], "interventions": [0, 1],
+                  "intervention_steps": [0, 4]}).to_csv(folder / "metrics.csv", index=False)
+    assert set(read_run_metrics([folder / "metrics.csv"])["algorithm"]) == {"steer2"}
+    with pytest.raises(InputError, match="not a run name"):
+        parse_run_name("lift/2steer/gate3/seed0")  # a name starts with a letter
+
+
 def test_the_curve_band_is_a_student_t_interval_with_a_binomial_floor():
     from scipy import stats
 

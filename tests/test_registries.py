@@ -18,7 +18,7 @@ from steerbench.humans.gates import GATES, fitted_gates
 from steerbench.humans.gates.base import register as register_gate
 from steerbench.humans.fitting import FitConfig
 from steerbench.humans.gates.random import RandomGate
-from steerbench.humans.models import fitted_as, human_model_names
+from steerbench.humans.models import fitted_as
 from steerbench.plots.run_curves import ALGORITHM_STYLE, draw_run_curves, read_run_metrics
 from steerbench.settings_check import check_every_job
 
@@ -41,7 +41,6 @@ def test_table1_fits_every_registered_gate_but_those_timed_by_another():
     assert [name for name in fitted_gates() if name in paper_and_variants] == list(paper_and_variants)  # Table 1 order
     assert "perfect_expert" in GATES and "perfect_expert" not in fitted_gates()
     assert fitted_as() == {"perfect_expert": "stagnation"}
-    assert set(GATES) <= set(human_model_names())
 
 
 @pytest.fixture

@@ -8,6 +8,7 @@ import sys
 # The scale and per-task resolution is the library's, so the rules and the CLI
 # can never disagree about a setting (steerbench.config).
 from steerbench.config import demo_block_for_task, env_block_for_task, expert_block_for_task, resolve_scale
+from steerbench.humans.gates import fitted_gates
 from steerbench.settings_check import check_every_job
 
 ALL_TASKS = ("lift", "can", "square")
@@ -162,7 +163,12 @@ def reproduction_signal_arguments(wildcards=None):
 
 
 def fit_settings_json(scale):
-    return json.dumps(resolved_config(scale)["humans"]["fit"])
+    # The fit's params, with `gates: null` spelled out as the registry's gates: a new gate module then changes
+    # them, so Snakemake refits (and a null means what the list it replaced meant, byte for byte).
+    fit = dict(resolved_config(scale)["humans"]["fit"])
+    if fit.get("gates") is None:
+        fit["gates"] = list(fitted_gates())
+    return json.dumps(fit)
 
 
 def human_figure_files():
@@ -178,7 +184,7 @@ def expert_dir_of(wildcards, input):
 
 from steerbench.config import run_grid, run_settings_for
 from steerbench.runs.mixture import PERSON  # a real person live in a run: never in the grid
-from steerbench.plots.registry import FIGURES, TABLES, TARGETS  # the one list of figures and tables
+from steerbench.plots.registry import FIGURES, NAME, TABLES, TARGETS  # the one list of figures and tables
 
 RUNS = run_grid(CFG)
 

@@ -73,7 +73,8 @@ def fitted_gate(name: str, fit: dict, where: str = "fitted.json"):
     source = fitted_as().get(name, name)
     if source not in fit["gates"]:
         raise InputError(f"{where}: no fitted parameters for gate {source!r} (fitted: {sorted(fit['gates'])}); "
-                         f"list it in humans.fit.gates (null: every registered gate) and refit (rule fit_humans)")
+                         f"list it in humans.fit.gates (null: every registered gate) and refit "
+                         f"(`snakemake -R fit_humans`, or `steerbench fit-humans`)")
     return make_gate(name, fit["gates"][source]["params"])
 
 

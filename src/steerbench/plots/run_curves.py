@@ -24,9 +24,9 @@ from ..provenance import RUN_PROTOCOL
 from .common import finish_figure, note_empty_cell, save_figure, shared_legend
 from .paper_table4 import paper_value
 from .reference import PANEL, ReferenceHumans, resolve_reference
+from .registry import NAME
 
-# A run's folder under runs/: task/algorithm/human/seed<n>, each name as the config schema allows it.
-NAME = "[a-z][a-z0-9_]*"
+# A run's folder under runs/: task/algorithm/human/seed<n>.
 RUN_NAME = rf"(?P<task>{NAME})/(?P<algorithm>{NAME})/(?P<human>{NAME})/seed(?P<seed>\d+)"
 
 
