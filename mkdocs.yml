@@ -58,10 +58,12 @@ nav:
       - Fig. 10: ../figures/fig10.md
       - Fig. 11: ../figures/fig11.md
       - Fig. 12: ../figures/fig12.md
+      - Fig. 13: ../figures/fig13.md
       - Fig. 14: ../figures/fig14.md
       - Fig. 15: ../figures/fig15.md
       - Fig. 16: ../figures/fig16.md
       - Fig. 18: ../figures/fig18.md
+      - Fig. 19: ../figures/fig19.md
   - Development:
       - Architecture: architecture.md
       - Layout: layout.md
