@@ -197,6 +197,17 @@ def test_fig16_wraps_the_algorithms_into_rows_of_four_panels_per_task(tmp_path, 
     assert [ax.get_ylabel() for ax in shown].count("intervention rate") == 4  # each row's first panel
 
 
+def test_fig16_says_which_cell_has_no_runs_and_draws_no_step_axis_there(tmp_path, drawn):
+    folders = [write_run(tmp_path, t, a, "stagnation", 0, 0.5) for t, a in (("lift", "steer"), ("lift", "hil"),
+                                                                             ("can", "steer"))]
+    target("fig16").render(Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can")),
+                           tmp_path / "fig16", "test")
+    cells = {ax.get_title(): ax for ax in drawn[0].axes if ax.get_visible() and ax.get_title()}
+    assert [t.get_text() for t in cells["Can: HIL"].texts] == ["no can runs of\nHIL"]
+    assert len(cells["Can: HIL"].get_xticks()) == 0 and not cells["Can: HIL"].get_lines()
+    assert len(cells["Can: STEER"].get_xticks()) > 0 and len(cells["Lift: HIL"].get_xticks()) > 0
+
+
 def test_real_peoples_runs_are_the_reference_on_a_task_where_every_algorithm_has_one(tmp_path, drawn):
     # Lift: people's runs for both algorithms (they replace the panel); Can: HIL's is missing (the panel stays)
     finals = {("lift", "panel"): {"steer": 0.9, "hil": 0.5}, ("lift", "person"): {"steer": 0.2, "hil": 0.7},

@@ -385,6 +385,7 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
             shown = metrics[(metrics["algorithm"] == algorithm) & (metrics["task"] == task)]
             if shown.empty:
                 note_empty_cell(ax, f"no {task} runs of\n{styles[algorithm][0]}")
+                ax.set_xticks([])  # no steps to show (x is not shared here, so the other panels keep theirs)
             for human in humans:
                 runs = shown[shown["human"] == human]
                 curve = curve_summary(runs, value="intervention_rate") if len(runs) else pd.DataFrame()
