@@ -137,23 +137,37 @@ def test_perfect_expert_corrects_with_pi_star_and_noise_is_seeded(bundle):
     assert not np.allclose(actions[0], bundle.pi_star(obs[None])[0])
 
 
+@pytest.fixture(scope="module")
+def episode():
+    """30 states and the learner's actions there."""
+    rng = np.random.default_rng(3)
+    return (rng.normal(size=(30, OBS_DIM)).astype(np.float32),
+            rng.uniform(-1, 1, size=(30, ACT_DIM)).astype(np.float32))
+
+
+def decisions_along(human, observations, actions) -> dict[int, float]:
+    """step -> g, at the steps where the human decided (outside a takeover), over one episode."""
+    human.reset(0)
+    decided = {}
+    for t, (observation, action) in enumerate(zip(observations, actions)):
+        before = human.decisions_made
+        human.decide(observation, action)  # a KeyError here: the gate reads a signal it does not declare
+        if human.decisions_made > before:
+            decided[t] = human.last_probability
+    return decided
+
+
+STAGNATION_K4 = {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1}
+
+
 @pytest.mark.parametrize("name", sorted(GATES))
-def test_every_gate_decides_online_as_it_does_on_the_whole_episode(bundle, name):
+def test_every_gate_decides_online_as_it_does_on_the_whole_episode(bundle, episode, name):
     """The contract a gate module signs: fitting hands a gate every signal over whole episodes, a run only the
     signals it declares (``signals``) over the last ``window`` + 1 steps; the two must give the same g."""
-    rng = np.random.default_rng(3)
-    obs = rng.normal(size=(30, OBS_DIM)).astype(np.float32)
-    actions = rng.uniform(-1, 1, size=(30, ACT_DIM)).astype(np.float32)
-    gate = make_gate(name, {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1} if name == "stagnation" else None)
-    human = SimulatedHuman(gate, bundle, SegmentLengths((3,)), seed=2)
-    human.reset(0)
-    online = {}
-    for t in range(30):
-        before = human.decisions_made
-        human.decide(obs[t], actions[t])  # a KeyError here: the gate reads a signal it does not declare
-        if human.decisions_made > before:  # a decision step (outside a takeover)
-            online[t] = human.last_probability
-    batched = gate.probability({**compute_signals(bundle, obs, actions), "t": np.arange(30)})
+    obs, actions = episode
+    gate = make_gate(name, STAGNATION_K4 if name == "stagnation" else None)
+    online = decisions_along(SimulatedHuman(gate, bundle, SegmentLengths((3,)), seed=2), obs, actions)
+    batched = gate.probability({**compute_signals(bundle, obs, actions), "t": np.arange(len(obs))})
     assert any(t > gate.window for t in online)  # decisions with a full window of history
     # float32 networks on one state and on a batch differ in the last bits, which a sharp link (boltzmann's
     # 1 / temperature = 50) amplifies to 1e-5 relative; a window shorter than what the gate reads is far more.
@@ -161,19 +175,9 @@ def test_every_gate_decides_online_as_it_does_on_the_whole_episode(bundle, name)
         assert p == pytest.approx(batched[t], rel=1e-3, abs=1e-9), (name, t)
 
 
-def test_the_stagnation_human_decides_before_and_after_its_window_fills_and_takes_over(bundle):
-    rng = np.random.default_rng(3)
-    obs = rng.normal(size=(30, OBS_DIM)).astype(np.float32)
-    actions = rng.uniform(-1, 1, size=(30, ACT_DIM)).astype(np.float32)
-    human = SimulatedHuman(make_gate("stagnation", {"k": 4, "delta": 0.0, "alpha": 0.5, "beta": 0.1}), bundle,
-                           SegmentLengths((3,)), seed=2)
-    human.reset(0)
-    decided = []
-    for t in range(30):
-        before = human.decisions_made
-        human.decide(obs[t], actions[t])
-        if human.decisions_made > before:
-            decided.append(t)
+def test_the_stagnation_human_decides_before_and_after_its_window_fills_and_takes_over(bundle, episode):
+    human = SimulatedHuman(make_gate("stagnation", STAGNATION_K4), bundle, SegmentLengths((3,)), seed=2)
+    decided = decisions_along(human, *episode)
     assert any(t < 4 for t in decided) and any(t >= 4 for t in decided) and len(decided) < 30  # it also took over
 
 

@@ -142,12 +142,12 @@ def _check_human(name: str, in_grid: bool = False) -> None:
         raise ConfigError(f"human model {name!r}: expected one of {known}")
 
 
-def _check_fitted(name: str, fit, humans: dict) -> None:
+def _check_fitted(name: str, fit, human_config) -> None:
     """A grid run's gate whose parameters come from the fit (humans.parameters: fitted) must be one it fits."""
     from .humans.gates import GATES
     from .humans.models import fitted_as
 
-    if name not in GATES or humans.get("parameters", "fitted") != "fitted":
+    if name not in GATES or human_config.parameters != "fitted":
         return
     source = fitted_as().get(name, name)
     if source not in fit.gates:
@@ -180,7 +180,8 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
             {"env": env, "experts": expert_block_for_task(resolved, task)}))
     attempt("algorithms", lambda: _check_algorithm_blocks(resolved))
     humans = resolved.get("humans", {})
-    attempt("humans.gates", lambda: _human_config(humans))
+    human_config = []
+    attempt("humans.gates", lambda: human_config.append(_human_config(humans)))
     attempt("panel", lambda: dataclass_from_mapping(PanelConfig, humans.get("panel", {}), "humans.panel"))
     fit = []
     attempt("fit-humans", lambda: fit.append(dataclass_from_mapping(FitConfig, humans.get("fit", {}), "humans.fit")))
@@ -196,8 +197,8 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
             jobs_of.setdefault(message, []).append(f"run {task}/{algorithm}")
     for human in dict.fromkeys(run["human"] for run in runs):
         attempt("runs.grid", lambda: _check_human(human, in_grid=True))
-        if fit:
-            attempt("fit-humans", lambda: _check_fitted(human, fit[0], humans))
+        if fit and human_config:
+            attempt("fit-humans", lambda: _check_fitted(human, fit[0], human_config[0]))
     if jobs_of:
         lines = [f"{message}  [{', '.join(jobs[:3])}{f' and {len(jobs) - 3} more' if len(jobs) > 3 else ''}]"
                  for message, jobs in jobs_of.items()]

@@ -1,5 +1,6 @@
 # Shared helpers: the resolved scale, target lists and path helpers (wildcard
 # constraints live in the Snakefile: the linter wants rules and functions apart).
+import dataclasses
 import glob
 import json
 import os
@@ -8,7 +9,8 @@ import sys
 # The scale and per-task resolution is the library's, so the rules and the CLI
 # can never disagree about a setting (steerbench.config).
 from steerbench.config import demo_block_for_task, env_block_for_task, expert_block_for_task, resolve_scale
-from steerbench.humans.gates import fitted_gates
+from steerbench.config import dataclass_from_mapping
+from steerbench.humans.fitting import FitConfig
 from steerbench.settings_check import check_every_job
 
 ALL_TASKS = ("lift", "can", "square")
@@ -163,12 +165,10 @@ def reproduction_signal_arguments(wildcards=None):
 
 
 def fit_settings_json(scale):
-    # The fit's params, with `gates: null` spelled out as the registry's gates: a new gate module then changes
-    # them, so Snakemake refits (and a null means what the list it replaced meant, byte for byte).
-    fit = dict(resolved_config(scale)["humans"]["fit"])
-    if fit.get("gates") is None:
-        fit["gates"] = list(fitted_gates())
-    return json.dumps(fit)
+    # The fit's params are its typed config, so `gates: null` reads as the registry's gates (FitConfig): a new
+    # gate module changes them, and Snakemake refits.
+    return json.dumps(dataclasses.asdict(dataclass_from_mapping(FitConfig, resolved_config(scale)["humans"]["fit"],
+                                                                "humans.fit")))
 
 
 def human_figure_files():

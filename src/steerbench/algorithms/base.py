@@ -154,12 +154,13 @@ def register(name: str, label: str | None = None, colour: str | None = None, **d
         if not (isinstance(config, type) and is_dataclass(config)):
             raise TypeError(f"algorithm {name!r}: {cls.__name__} needs `Config = <its frozen config dataclass>`, "
                             f"the fields of config.yaml's algorithms.{name} block")
-        absent = [f for f in cls.required_config if f not in {g.name for g in fields(config)}]
+        field_names = {f.name for f in fields(config)}
+        absent = [f for f in cls.required_config if f not in field_names]
         if absent:
             family = next(c for c in cls.__mro__ if "required_config" in vars(c))
             raise TypeError(f"algorithm {name!r}: {config.__name__} lacks field(s) {absent}, which every "
                             f"{family.__name__} reads")
-        unknown = set(defaults) - {f.name for f in fields(cls.Config)}
+        unknown = set(defaults) - field_names
         if unknown:
             raise ValueError(f"algorithm {name!r}: defaults for unknown config fields {sorted(unknown)}")
         ALGORITHMS[name] = Registered(name, cls, dict(defaults), label or name, colour)
