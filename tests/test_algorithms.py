@@ -98,6 +98,15 @@ def test_hil_puts_everything_in_replay_and_interventions_in_the_offline_half():
     assert len(routed("hil", interventions_to_offline=False).offline) == len(DEMOS)
 
 
+def test_hil_can_keep_the_human_transitions_out_of_the_critic_to_diagnose_it():
+    kept_out = routed("hil", interventions_to_offline=False, human_transitions_to_replay=False)
+    assert list(rows(kept_out.replay)) == [0, 1, 5, 6]  # the learner's own steps; the human's were 2-4
+    assert len(kept_out.offline) == len(DEMOS)
+    copy_only = routed("hil", human_transitions_to_replay=False)
+    assert list(rows(copy_only.replay)) == [0, 1, 5, 6]
+    assert list(rows(copy_only.offline)[len(DEMOS):]) == [2, 3, 4]
+
+
 def test_rlif_penalises_the_learners_transition_that_led_to_the_takeover():
     rlif = routed("rlif")
     # stored one step late: the learner's step 1 waits for step 2 (the onset) and is stored with -1

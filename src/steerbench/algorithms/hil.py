@@ -7,6 +7,12 @@ intervention transitions also join the demonstration buffer, the offline half
 of every symmetric minibatch (``interventions_to_offline: true``), so that
 they are sampled far more often than one row among the whole replay;
 Algorithm 1 itself only appends them to D_pi (set it false for that).
+
+``human_transitions_to_replay: false`` keeps the human's transitions out of the
+replay buffer too (with the copy off, out of the critic altogether, as STEER's
+routing does): not HIL, a diagnostic switch, so that one change tells whether
+the corrections in the critic's data are what makes it optimistic
+(``docs/diagnosis.md``).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from .base import SACLearner, Transition, register
 @dataclass(frozen=True)
 class HILConfig:
     interventions_to_offline: bool = True  # HIL-SERL: interventions also join the demo half of the batch
+    human_transitions_to_replay: bool = True  # HIL-SERL and Algorithm 1; false only to diagnose (module docstring)
 
 
 @register("hil", label="HIL", colour="#0072B2")
@@ -29,6 +36,9 @@ class HIL(SACLearner):
         return self.spec.replay_capacity if self.config.interventions_to_offline else 0
 
     def route(self, transition: Transition) -> None:
+        if transition.intervening:
+            if self.config.interventions_to_offline:
+                self.store(self.offline, transition)
+            if not self.config.human_transitions_to_replay:
+                return
         self.store(self.replay, transition)
-        if transition.intervening and self.config.interventions_to_offline:
-            self.store(self.offline, transition)
