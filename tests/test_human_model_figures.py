@@ -57,11 +57,13 @@ def test_fig18_has_a_row_per_human_and_the_three_algorithms_in_the_legend(tmp_pa
     assert [p.suffix for p in written] == [".pdf", ".png", ".md"]
     fig = drawn[0]
     panels = [ax for ax in fig.axes if ax.get_lines()]
-    assert [ax.get_ylabel() for ax in panels] == ["reference (synthetic panel)\nsuccess", "stagnation\nsuccess"]
+    # one task: a panel per human model, side by side
+    assert [ax.get_title() for ax in panels] == ["Lift: reference (synthetic panel)", "Lift: stagnation"]
+    assert [ax.get_ylabel() for ax in panels] == ["success", ""]
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["HG-DAgger", "HG-DAgger (no offline)", "STEER"]
     assert list(panels[0].get_lines()[2].get_ydata()) == pytest.approx([0.0, 0.4, 0.8])  # STEER's mean curve
     footnote = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")  # the footnote wraps
-    assert "Rows: who intervenes" in footnote and "STEER seed 2 under panel, stagnation." in footnote
+    assert "Panels: who intervenes" in footnote and "STEER seed 2 under panel, stagnation." in footnote
     assert "Reference humans: the synthetic panel intervening live" in footnote
     page = (tmp_path / "fig18.md").read_text()
     assert "| reference (synthetic panel) | lift | HG-DAgger (no offline) | 0.20 | 2 |" in page
@@ -71,9 +73,33 @@ def test_fig11_shows_the_gating_models_only_and_its_footnote_does_not_speak_of_t
     folders = [write_run(tmp_path, "lift", "steer", h, 0, 0.5) for h in ("panel", "stagnation", "random")]
     sources = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",), missing=())
     target("fig11").render(sources, tmp_path / "fig11", "test")
-    assert [ax.get_ylabel() for ax in drawn[0].axes if ax.get_lines()] == ["stagnation\nsuccess", "random\nsuccess"]
+    assert [ax.get_title() for ax in drawn[0].axes if ax.get_lines()] == ["Lift: stagnation", "Lift: random"]
     footnote = " ".join(t.get_text() for t in drawn[0].texts).replace("\n", " ")
-    assert "Rows: the human model intervening" in footnote and "reference humans" not in footnote.lower()
+    assert "Panels: the human model intervening" in footnote and "reference humans" not in footnote.lower()
+
+
+def test_fig11_on_one_task_wraps_the_human_models_into_rows_of_four_panels(tmp_path, drawn):
+    gates = ("stagnation", "q_value", "action_diff", "random", "boltzmann")
+    folders = [write_run(tmp_path, "lift", "steer", h, 0, 0.5) for h in gates]
+    target("fig11").render(Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",)),
+                           tmp_path / "fig11", "test")
+    axes = drawn[0].axes
+    assert [ax.get_title() for ax in axes if ax.get_visible()] == [f"Lift: {h}" for h in gates]
+    assert [ax.get_visible() for ax in axes] == [True] * 5 + [False] * 3  # 2 rows of 4, the last 3 slots unused
+    # the step axis is labelled under each column's lowest panel: random's (above an unused slot) and boltzmann's
+    assert [ax.get_xlabel() for ax in axes[:5]] == ["", "environment steps", "environment steps", "environment steps",
+                                                    "environment steps"]
+    assert [ax.get_ylabel() for ax in axes[:5]] == ["success", "", "", "", "success"]
+
+
+def test_figures_comparing_human_models_draw_only_the_tasks_run_under_two_of_them():
+    grid = [{"task": t, "algorithm": a, "human": h, "seed": 0} for t in ("lift", "can") for a in ("steer", "hil")
+            for h in ("stagnation", "random") if t == "lift" or h == "stagnation"]
+    assert {r["task"] for r in target("fig11").drawn_runs(grid)} == {"lift"}  # Can: the default human only
+    assert {r["task"] for r in target("fig5").drawn_runs(grid)} == {"lift", "can"}  # one human model: every task
+    can_only = [r for r in grid if r["task"] == "can"]
+    assert target("fig11").drawn_runs(can_only) == can_only  # no task compares two: every task it has
+    assert not target("fig11").drawn_runs([{**grid[0], "algorithm": "pvp"}])  # not one of Fig. 11's algorithms
 
 
 def test_a_grid_cell_without_runs_says_so(tmp_path, drawn):

@@ -199,7 +199,7 @@ def run_job_json(wildcards):
 
 
 def figure_runs(name, runs):
-    return [r for r in runs if TARGETS[name].draws_run(r)]
+    return TARGETS[name].drawn_runs(runs)
 
 
 def run_files():

@@ -45,6 +45,11 @@ REFERENCE = PANEL  # the reference humans' key in the tables: the panel, or real
 HUMAN_LABELS = {"perfect_expert": "perfect expert (pi* corrects)", "stagnation_rates": "stagnation (rates fit)"}
 
 
+# what Target.drawn_runs keeps of the grid for a figure comparing human models, said in its footnote
+COMPARED_TASKS = ("Tasks: those on which the grid runs these algorithms under two or more of the human models "
+                  "(the others' runs, under the default human only, are Fig. 5's).")
+
+
 def human_label(human: str, reference: ReferenceHumans | None = None) -> str:
     """A human model's name in a legend, row label or column header (the reference's says who it is)."""
     if human == REFERENCE:
@@ -98,17 +103,28 @@ def _order(names, preferred) -> list[str]:
 
 
 def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
-    """Success against env steps: a row per human model, a column per task."""
+    """Success against env steps: a row per human model and a column per task, or, on one task, a panel per
+    human model in rows of at most four (the lite block runs the gating models on Lift alone)."""
     metrics, reference = _shown(target, sources)
     humans = _order(metrics["human"], target.humans)
     tasks = _order(metrics["task"], TASK_ORDER)
+    one_task = len(tasks) == 1
+    columns = min(4, len(humans)) if one_task else len(tasks)
+    cells = ({(human, tasks[0]): divmod(i, columns) for i, human in enumerate(humans)} if one_task else
+             {(human, task): (i, j) for i, human in enumerate(humans) for j, task in enumerate(tasks)})
+    n_rows = max(i for i, _ in cells.values()) + 1
     styles = algorithm_styles(metrics)
-    fig, axes = plt.subplots(len(humans), len(tasks), figsize=(3.6 * len(tasks) + 1.8, 2.3 * len(humans) + 0.6),
-                             squeeze=False, sharex="col", sharey=True)
+    # one task: every panel has its own step axis, since a panel above an empty slot is its column's lowest
+    fig, axes = plt.subplots(n_rows, columns, figsize=(3.6 * columns + 1.8, 2.3 * n_rows + 0.6), squeeze=False,
+                             sharex=False if one_task else "col", sharey=True)
+    if one_task:
+        for ax in axes.flat[len(humans):]:
+            ax.set_visible(False)
     rows = []
-    for i, human in enumerate(humans):
+    for human in humans:
         summary = curve_summary(metrics[metrics["human"] == human])
-        for j, task in enumerate(tasks):
+        for task in tasks:
+            i, j = cells[(human, task)]
             ax = axes[i][j]
             drawn = draw_mean_curves(ax, summary, task, target.algorithms, styles, linewidth=1.4, alpha=0.15)
             if not drawn:
@@ -117,16 +133,20 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
                       "seeds": int(curve["seeds"].iloc[-1])} for algorithm, curve in drawn.items()]
             ax.set_ylim(-0.03, 1.03)
             ax.grid(alpha=0.3)
-            if i == 0:
+            if one_task:
+                ax.set_title(f"{task.capitalize()}: {human_label(human, reference)}", fontsize=8)
+            elif i == 0:
                 ax.set_title(task.capitalize())
             if j == 0:
-                ax.set_ylabel(f"{human_label(human, reference)}\nsuccess", fontsize=8)
-            if i == len(humans) - 1:
+                ax.set_ylabel("success" if one_task else f"{human_label(human, reference)}\nsuccess", fontsize=8)
+            if (i + 1, j) not in cells.values():  # the lowest panel of its column
                 ax.set_xlabel("environment steps")
     shared_legend(fig, axes, fontsize=7)
-    rows_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
-                                   "pi_h correcting).")
-    caption = _caption(metrics, scale, sources, rows_text, reference)
+    panels_text = target.options.get("rows", "Rows: the human model intervening (a gating model deciding when, "
+                                     "pi_h correcting).")
+    if one_task:
+        panels_text = panels_text.replace("Rows:", "Panels:", 1)
+    caption = _caption(metrics, scale, sources, f"{panels_text} {COMPARED_TASKS}", reference)
     finish_figure(fig, target.title, caption, right=0.84)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
@@ -406,7 +426,7 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     windows = sorted(set(metrics["rate_window"].dropna().astype(int)))
     window = "/".join(str(w) for w in windows) or "rate_window"
     caption = _caption(metrics, scale, sources, f"Intervention rate: the share of the last {window} training "
-                       "steps under a takeover, at each evaluation; mean over seeds.", reference)
+                       f"steps under a takeover, at each evaluation; mean over seeds. {COMPARED_TASKS}", reference)
     finish_figure(fig, target.title, caption, right=0.8)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)

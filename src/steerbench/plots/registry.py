@@ -69,6 +69,28 @@ class Target:
         return (run["algorithm"] in self.algorithms and (run["human"] == self.human or run["human"] in self.humans)
                 and (not self.tasks or run["task"] in self.tasks))
 
+    def drawn_runs(self, runs: list[dict]) -> list[dict]:
+        """The runs of a grid (dicts as ``draws_run`` takes) this target draws.
+
+        A target that compares human models draws only the tasks on which the grid runs its algorithms under
+        at least two of them: the lite grid runs the gating models on Lift alone, and a Can or Square column
+        under the default human only would compare nothing (Fig. 5 shows those runs).  Where no task has two,
+        it draws every task it has.
+        """
+        mine = [run for run in runs if self.draws_run(run)]
+        if not self.compares_humans:
+            return mine
+        humans_on = {}
+        for run in mine:
+            humans_on.setdefault(run["task"], set()).add(run["human"])
+        compared = {task for task, humans in humans_on.items() if len(humans) > 1}
+        return [run for run in mine if run["task"] in compared] if compared else mine
+
+    @property
+    def compares_humans(self) -> bool:
+        """Whether it shows several human models side by side (Figs. 11, 12, 16, 18, Table 3)."""
+        return len(self.humans) > 1
+
     @property
     def run_file(self) -> str:
         """The file of each run this target reads."""
