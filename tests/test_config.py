@@ -168,7 +168,7 @@ def test_the_smoke_grid_gives_every_runs_figure_runs_to_draw(config):
     runs = run_grid(resolve_scale(config, "smoke"))
     for name, target in TARGETS.items():
         if target.reads != "signals":
-            shown = [r for r in runs if target.draws_run(r)]
+            shown = target.drawn_runs(runs)
             assert shown, name
             if name in ("fig18", "fig19"):  # each compares variants: all of them ran
                 assert {r["algorithm"] for r in shown} == set(target.algorithms), name

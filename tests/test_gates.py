@@ -110,6 +110,36 @@ def test_stagnation_parameters_are_recovered_by_fitting():
     assert fitted.beta == pytest.approx(truth.beta, abs=0.01)
 
 
+def test_fitting_says_when_a_gate_has_nothing_to_fit():
+    from dataclasses import dataclass
+    from typing import ClassVar
+
+    from steerbench.humans.gates.base import Gate
+    from steerbench.humans.gates.base import register as register_gate
+
+    @register_gate("fixed_half")
+    @dataclass(frozen=True)
+    class FixedHalf(Gate):
+        rate_params: ClassVar[tuple[str, ...]] = ()  # neither shape nor rate parameters
+
+        def condition(self, sig):
+            return np.ones(len(sig["t"]), dtype=bool)
+
+        def probability(self, sig):
+            return np.full(len(sig["t"]), 0.5)
+
+    try:
+        table = simulate_gate_table(make_gate("random", {"rate": 0.05}), episodes=10, seed=0)
+        lines = []
+        fit = fit_all({"lift": table}, FitConfig(gates=("fixed_half", "random")), log=lambda *a, **k: lines.append(a[0]))
+    finally:
+        GATES.pop("fixed_half")
+    assert fit["gates"]["fixed_half"]["params"] == {}
+    assert [line for line in lines if "nothing was fitted" in line] == [
+        "[fit] fixed_half: declares no shape_params or rate_params, so nothing was fitted: its runs use the "
+        "parameters above, its defaults and config humans.gates.fixed_half"]
+
+
 def test_the_generating_gate_wins_on_its_own_data():
     truth = make_gate("stagnation", {"k": 6, "delta": -0.1, "alpha": 0.6, "beta": 0.005})
     tables = {task: simulate_gate_table(truth, episodes=60, seed=i, task=task) for i, task in enumerate(["lift", "can"])}

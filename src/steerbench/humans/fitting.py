@@ -197,6 +197,9 @@ def fit_all(tables: dict[str, pd.DataFrame], config: FitConfig, log=print) -> di
         result["gates"][name] = entry
         log(f"[fit] {name}: precision {simulated.precision:.3f} recall {simulated.recall:.3f} f1 {simulated.f1:.3f} "
             f"params {entry['params']}", flush=True)
+        if not (GATES[name].shape_params or GATES[name].rate_params):
+            log(f"[fit] {name}: declares no shape_params or rate_params, so nothing was fitted: its runs use the "
+                f"parameters above, its defaults and config humans.gates.{name}", flush=True)
         if blind_onsets:
             log(f"[fit] warning: {name} reads {list(GATES[name].signals)}, unknown at {blind_onsets} of "
                 f"{int(everything.index.onsets.sum())} onsets (no learner action logged there); it cannot predict those",

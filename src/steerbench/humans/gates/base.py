@@ -29,7 +29,7 @@ A test runs every registered gate both ways and compares g
 (``tests/test_takeovers.py``).  What fitting sets is declared too:
 ``shape_params`` with ``default_grid`` (chosen by the F1 of ``condition``),
 ``rate_params`` with ``calibrated`` (by likelihood); a gate with neither is
-fitted as it is, with its defaults.  ``TwoRateGate`` and ``ChoiceGate`` below
+kept as it is, with its defaults (the fit's log says so).  ``TwoRateGate`` and ``ChoiceGate`` below
 implement both for the common shapes.
 """
 
