@@ -2,8 +2,10 @@
 
 Makes (or reuses) a demo file with the given environment and demo settings, clones
 the SAC actor on its first ``--demos`` episodes with the project's own loss
-(``SACAgent.bc_update``, the expert trainer's warm start: squared error of the
-deterministic action, Adam), and every ``--eval-every`` steps plays the
+(``--loss warm_start``: ``SACAgent.bc_update``, the expert trainer's warm start,
+squared error of the deterministic action, Adam; or ``--loss learner``: the
+behaviour-cloning learners' own ``BCAgent.update``, the tanh-Gaussian likelihood
+that HG-DAgger, IWR and SIRIUS fit), and every ``--eval-every`` steps plays the
 deterministic policy on the fixed evaluation seeds (``--eval-seed`` + j, the
 experts' 100000..), printing the success rate.  One CSV row per evaluation goes to
 ``--out``.
@@ -15,6 +17,8 @@ at least ``--demos`` episodes: its first N episodes are those of an N-episode fi
 
     taskset -c 0 python benchmarks/square_bc_probe.py --label base --demos 200
     taskset -c 0 python benchmarks/square_bc_probe.py --label yaw_pi4 --yaw-range -0.785 0.785
+    taskset -c 0 python benchmarks/square_bc_probe.py --label learner_grid_demos --loss learner \
+        --yaw-range -0.785 0.785 --demo-file <worktree>/results/lite/demos/square.hdf5 --eval-seed 300000 --eval-episodes 20
 
 Run it pinned to one core (``taskset -c 0``); it sets the single-thread XLA flags itself.
 """
@@ -34,7 +38,7 @@ for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 os.environ.setdefault("MUJOCO_GL", "disable")
 
-COLUMNS = ("label", "task", "n_demos", "demo_transitions", "action_mode", "placement", "noise_std",
+COLUMNS = ("label", "loss", "task", "n_demos", "demo_transitions", "action_mode", "placement", "noise_std",
            "wrong_mode_prob", "actor_dims", "bc_batch", "bc_lr", "seed", "step", "bc_squared_error",
            "success_rate", "episode_length", "eval_episodes", "eval_seed", "wall_s")
 
@@ -60,6 +64,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--lr", type=float, default=3e-4)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--loss", default="warm_start", choices=["warm_start", "learner"],
+                        help="warm_start: the expert trainer's squared error; learner: the BC learners' likelihood")
     parser.add_argument("--out", help="CSV to write (default docs/expert_runs/square_bc_<label>.csv)")
     return parser.parse_args(argv)
 
@@ -147,6 +153,7 @@ def main(argv=None) -> int:
     import numpy as np
     import optax
 
+    from steerbench.agents.bc import BCAgent, BCConfig
     from steerbench.agents.sac import SACAgent, SACConfig
     from steerbench.algorithms.base import replay_from
     from steerbench.envs.tasks import ManipulationEnv
@@ -156,9 +163,14 @@ def main(argv=None) -> int:
     env = env_config(args)
     demos, path, _ = ensure_demos(args, env, log)
     log(f"[probe {args.label}] {demos.num_episodes} demos, {len(demos)} transitions from {path}")
-    sac = SACConfig(actor_hidden_dims=tuple(args.actor_dims), num_qs=2, batch_size=args.batch_size)
     obs_dim, action_dim = demos.observations.shape[1], demos.actions.shape[1]
-    agent = SACAgent.create(args.seed, obs_dim, action_dim, sac).with_actor_optimizer(optax.adam(args.lr))
+    if args.loss == "learner":
+        agent = BCAgent.create(args.seed, obs_dim, action_dim, BCConfig(tuple(args.actor_dims), args.lr, args.batch_size))
+        step_of = BCAgent.update
+    else:
+        sac = SACConfig(actor_hidden_dims=tuple(args.actor_dims), num_qs=2, batch_size=args.batch_size)
+        agent = SACAgent.create(args.seed, obs_dim, action_dim, sac).with_actor_optimizer(optax.adam(args.lr))
+        step_of = SACAgent.bc_update
     buffer = replay_from(demos, 0)
     rng = np.random.default_rng(args.seed)
     eval_env = ManipulationEnv(env)
@@ -169,12 +181,14 @@ def main(argv=None) -> int:
                            ("yaw", env.placement.yaw_range)) if v is not None})
     rows, error = [], float("nan")
     for step in range(1, args.steps + 1):
-        agent, info = agent.bc_update(buffer.sample(rng, args.batch_size))
+        batch = buffer.sample(rng, args.batch_size)
+        agent, info = step_of(agent, batch)
         if step % args.eval_every == 0 or step == args.steps:
-            error = float(info["bc_squared_error"])
+            # the deterministic action's squared error on the last batch, the same measure for either loss
+            error = float(np.mean((np.asarray(agent.eval_actions(batch["observations"])) - batch["actions"]) ** 2))
             result = evaluate(DeterministicPolicy(agent), eval_env, args.eval_episodes, args.eval_seed)
             rows.append({
-                "label": args.label, "task": args.task, "n_demos": demos.num_episodes, "demo_transitions": len(demos),
+                "label": args.label, "loss": args.loss, "task": args.task, "n_demos": demos.num_episodes, "demo_transitions": len(demos),
                 "action_mode": env.action_mode, "placement": placement, "noise_std": args.noise_std,
                 "wrong_mode_prob": args.wrong_mode_prob, "actor_dims": "x".join(map(str, args.actor_dims)),
                 "bc_batch": args.batch_size, "bc_lr": args.lr, "seed": args.seed, "step": step,
