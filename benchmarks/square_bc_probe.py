@@ -18,7 +18,7 @@ at least ``--demos`` episodes: its first N episodes are those of an N-episode fi
     taskset -c 0 python benchmarks/square_bc_probe.py --label base --demos 200
     taskset -c 0 python benchmarks/square_bc_probe.py --label yaw_pi4 --yaw-range -0.785 0.785
     taskset -c 0 python benchmarks/square_bc_probe.py --label learner_grid_demos --loss learner \
-        --yaw-range -0.785 0.785 --demo-file <worktree>/results/lite/demos/square.hdf5 --eval-seed 300000 --eval-episodes 20
+        --yaw-range -0.7853982 0.7853982 --demo-file <worktree>/results/lite/demos/square.hdf5 --eval-seed 300000 --eval-episodes 20
 
 Run it pinned to one core (``taskset -c 0``); it sets the single-thread XLA flags itself.
 """
