@@ -110,6 +110,7 @@ def test_the_footnote_states_the_band_coverage_at_every_seed_count_and_that_one_
 
 
 def test_a_task_without_runs_gets_a_panel_that_says_so_and_the_footnote_names_what_is_missing(tmp_path):
+    from steerbench.plots.registry import runs_text
     from steerbench.plots.run_curves import draw_run_curves, missing_runs_text, parse_run_name, read_run_metrics
 
     metrics = read_run_metrics(made_up_runs(tmp_path))
@@ -123,6 +124,11 @@ def test_a_task_without_runs_gets_a_panel_that_says_so_and_the_footnote_names_wh
     block += [parse_run_name(name) for name in ("lift/pvp/panel/seed1", "lift/hil/panel/seed0")]
     assert missing_runs_text(block) == ("Runs not yet shipped (14): lift: STEER, HIL seed 0,1,2 under q_value, "
                                         "random; (PVP seed 1; HIL seed 0) under panel.")
+    # the same naming in the DAG's error messages, by registered name, tasks in the figures' order
+    assert runs_text(block[::-1] + [{**block[0], "task": "can"}]) == (
+        "lift: (hil seed 0; pvp seed 1) under panel; hil, steer seed 0,1,2 under random, q_value | "
+        "can: steer seed 0 under q_value")
+    assert "under" not in missing_runs_text(block, no_expert=("lift",))  # no entries: the task waits for an expert
     fig = draw_run_curves(metrics, ["steer", "hil"], "Fig. 5", "caption", tasks=["square"], missing=missing)
     panels = [ax for ax in fig.axes if ax.get_title()]
     assert [ax.get_title() for ax in panels] == ["Lift", "Can", "Square"]

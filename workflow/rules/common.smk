@@ -184,7 +184,7 @@ def expert_dir_of(wildcards, input):
 
 from steerbench.config import run_grid, run_settings_for
 from steerbench.runs.mixture import PERSON  # a real person live in a run: never in the grid
-from steerbench.plots.registry import FIGURES, NAME, TABLES, TARGETS  # the one list of figures and tables
+from steerbench.plots.registry import FIGURES, NAME, TABLES, TARGETS, runs_text  # the one list of figures and tables
 
 RUNS = run_grid(CFG)
 
@@ -223,20 +223,10 @@ def reproduction_runs(name):
     if not paths:
         raise ValueError(
             f"figures/{name} is the {REPRO} reproduction, but none of its {len(runs)} runs' {file} is shipped under "
-            f"shipped/{REPRO}/runs/ ({runs_summary(runs)}); recompute them with: snakemake --cores 2 "
+            f"shipped/{REPRO}/runs/ ({runs_text(runs)}); recompute them with: snakemake --cores 2 "
             f"figures/{name}.pdf --config scale={REPRO}"
         )
     return paths, [r for r, is_shipped in zip(runs, shipped) if not is_shipped], runs
-
-
-def runs_summary(runs):
-    """Runs named compactly: task/human: algorithms, seeds (for an error message)."""
-    groups = {}
-    for run in runs:
-        algorithms, seeds = groups.setdefault(f"{run['task']}/{run['human']}", ({}, {}))
-        algorithms[run["algorithm"]], seeds[run["seed"]] = None, None
-    return "; ".join(f"{key}: {', '.join(algorithms)} seeds {', '.join(map(str, sorted(seeds)))}"
-                     for key, (algorithms, seeds) in groups.items())
 
 
 def people_runs(name, runs_root):

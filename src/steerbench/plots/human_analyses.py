@@ -25,8 +25,8 @@ from ..data.interventions import EPISODE_KEY, runs_of_true
 from ..data.signals_table import read_signals
 from .common import footnote, save_figure
 from ..errors import InputError
+from .registry import TASK_ORDER
 
-TASK_ORDER = ("lift", "can", "square")
 FIG4_PREFERRED = ("can", "square")
 
 

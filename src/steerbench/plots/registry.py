@@ -30,6 +30,7 @@ from pathlib import Path
 # A task, algorithm or human model name as config.schema.yaml allows it: the Snakefile's wildcards and the
 # plots' run paths (run_curves.RUN_NAME) both use it.
 NAME = "[a-z][a-z0-9_]*"
+TASK_ORDER = ("lift", "can", "square")  # the order of tasks in every figure and list of runs
 FIG5_ALGORITHMS = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
 FIG10_ALGORITHMS = ("steer", "pvp", "sirius", "iwr")
 ALL_ALGORITHMS = FIG5_ALGORITHMS + ("pvp", "iwr", "sirius")
@@ -207,3 +208,45 @@ def target(name: str) -> Target:
     if name not in TARGETS:
         raise KeyError(f"{name!r} is not a registered figure or table; registered: {sorted(TARGETS)}")
     return TARGETS[name]
+
+
+def ordered_tasks(tasks) -> list[str]:
+    """``tasks`` in :data:`TASK_ORDER`, then any others alphabetically."""
+    tasks = set(tasks)
+    return [t for t in TASK_ORDER if t in tasks] + sorted(tasks - set(TASK_ORDER))
+
+
+def runs_text(runs, label=None, name_humans: bool | None = None) -> str:
+    """Runs (dicts with task, algorithm, human, seed) named compactly, for a footnote or an error message.
+
+    Per task, algorithms with the same seeds share one entry, and human models with the same entries share
+    them ("lift: STEER, HIL seed 0,1,2 under random, probit | square: ..."), so that a block of a hundred runs
+    reads in two lines.  ``label`` names an algorithm (default: its registered name); the human models are
+    named where ``name_humans`` (default: where the runs have several).
+    """
+    runs = list(runs)
+    label = label or (lambda algorithm: algorithm)
+    if name_humans is None:
+        name_humans = len({run["human"] for run in runs}) > 1
+    parts = []
+    for task in ordered_tasks(run["task"] for run in runs):
+        seeds = {}  # (human, algorithm) -> its seeds, first seen first
+        for run in runs:
+            if run["task"] == task:
+                seeds.setdefault((run["human"], run["algorithm"]), []).append(int(run["seed"]))
+        entries_of = {}  # human -> its entries: seeds -> the algorithms with them
+        for (human, algorithm), found in seeds.items():
+            seed_text = ",".join(str(seed) for seed in sorted(found))
+            entries_of.setdefault(human, {}).setdefault(seed_text, []).append(label(algorithm))
+        humans_of = {}  # the same entries -> the human models with them
+        for human, entries in entries_of.items():
+            key = tuple((tuple(algorithms), seed_text) for seed_text, algorithms in entries.items())
+            humans_of.setdefault(key, []).append(human)
+        texts = []
+        for key, humans in humans_of.items():
+            entry = "; ".join(f"{', '.join(algorithms)} seed {seed_text}" for algorithms, seed_text in key)
+            if name_humans:
+                entry = f"{f'({entry})' if len(key) > 1 else entry} under {', '.join(humans)}"
+            texts.append(entry)
+        parts.append(f"{task}: " + "; ".join(texts))
+    return " | ".join(parts)

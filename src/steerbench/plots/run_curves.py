@@ -24,7 +24,7 @@ from ..provenance import RUN_PROTOCOL
 from .common import finish_figure, note_empty_cell, save_figure, shared_legend
 from .paper_table4 import paper_value
 from .reference import PANEL, ReferenceHumans, resolve_reference
-from .registry import NAME
+from .registry import NAME, TASK_ORDER, ordered_tasks, runs_text
 
 # A run's folder under runs/: task/algorithm/human/seed<n>.
 RUN_NAME = rf"(?P<task>{NAME})/(?P<algorithm>{NAME})/(?P<human>{NAME})/seed(?P<seed>\d+)"
@@ -37,7 +37,6 @@ def run_file_pattern(file: str) -> re.Pattern:
 
 RUN_PATH = run_file_pattern("metrics.csv")
 METRIC_COLUMNS = ("env_step", "success_rate", "interventions", "intervention_steps")
-TASK_ORDER = ("lift", "can", "square")
 # name: (legend label, colour) of the registered algorithms (algorithms/, `@register(name, label, colour)`),
 # the Okabe-Ito colour-blind-safe palette; a mirror, because plotting cannot import the registry (it would
 # load JAX).  A test keeps each entry equal to the registry's and asks for one for every algorithm a target
@@ -196,8 +195,7 @@ def draw_run_curves(metrics: pd.DataFrame, algorithms, title: str, caption: str,
     metrics = metrics[metrics["algorithm"].isin(algorithms)]
     if metrics.empty:
         raise InputError(f"{title}: none of the runs is of {list(algorithms)}")
-    present = set(metrics["task"]) | set(tasks)
-    tasks = [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
+    tasks = ordered_tasks(set(metrics["task"]) | set(tasks))
     summary = curve_summary(metrics, value, x)
     styles = algorithm_styles(metrics)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks) + 1.0, 3.6), squeeze=False)
@@ -236,40 +234,21 @@ def parse_run_name(name: str) -> dict:
 
 
 def missing_runs_text(missing, no_expert=()) -> str:
-    """The runs a figure still lacks, for its footnote ('' when none).
-
-    Per task, algorithms missing the same seeds share one entry, and human models missing the same entries
-    share them too ("STEER, HIL seed 0,1,2 under random, probit"), so that a block of a hundred runs still
-    reads in two lines."""
+    """The runs a figure still lacks, for its footnote ('' when none): :func:`~.registry.runs_text` per task,
+    and for a task without an expert, how many wait for one."""
+    missing = list(missing)
     if not missing:
         return ""
-    table = pd.DataFrame(list(missing))
-    several_humans = table["human"].nunique() > 1  # then each entry names its human models too
     labels = algorithm_styles()
+    name_humans = len({run["human"] for run in missing}) > 1  # then each entry names its human models too
     parts = []
-    for task in [t for t in TASK_ORDER if t in set(table["task"])] + sorted(set(table["task"]) - set(TASK_ORDER)):
-        rows = table[table["task"] == task]
+    for task in ordered_tasks(run["task"] for run in missing):
+        rows = [run for run in missing if run["task"] == task]
         if task in no_expert:
             parts.append(f"{task}: all {len(rows)}, which wait for a {task} expert (none yet)")
-            continue
-        seeds = rows.groupby(["human", "algorithm"], sort=False)["seed"].apply(
-            lambda column: ",".join(str(s) for s in sorted(column)))
-        entries_of = {}  # human -> its entries: (algorithm labels, seeds), algorithms sharing seeds together
-        for (human, algorithm), seed_text in seeds.items():
-            entries = entries_of.setdefault(human, {})
-            entries.setdefault(seed_text, []).append(labels.get(algorithm, (algorithm,))[0])
-        humans_of = {}  # the same entries -> the human models that lack them
-        for human, entries in entries_of.items():
-            key = tuple((tuple(algorithms), seed_text) for seed_text, algorithms in entries.items())
-            humans_of.setdefault(key, []).append(human)
-        entries_text = []
-        for key, humans in humans_of.items():
-            entry = "; ".join(f"{', '.join(algorithms)} seed {seed_text}" for algorithms, seed_text in key)
-            if several_humans:
-                entry = f"{f'({entry})' if len(key) > 1 else entry} under {', '.join(humans)}"
-            entries_text.append(entry)
-        parts.append(f"{task}: " + "; ".join(entries_text))
-    return f"Runs not yet shipped ({len(table)}): " + " | ".join(parts) + "."
+        else:
+            parts.append(runs_text(rows, lambda algorithm: labels.get(algorithm, (algorithm,))[0], name_humans))
+    return f"Runs not yet shipped ({len(missing)}): " + " | ".join(parts) + "."
 
 
 def band_coverage_text(seed_counts: list[int], episodes: int | None) -> str:
