@@ -40,7 +40,7 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 
 COLUMNS = ("label", "loss", "task", "n_demos", "demo_transitions", "action_mode", "placement", "noise_std",
            "wrong_mode_prob", "actor_dims", "bc_batch", "bc_lr", "seed", "step", "bc_squared_error",
-           "success_rate", "episode_length", "eval_episodes", "eval_seed", "wall_s")
+           "squared_error_saturated", "squared_error_unsaturated", "success_rate", "episode_length", "eval_episodes", "eval_seed", "wall_s")
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -140,6 +140,20 @@ def first_episodes(demos, n: int):
                        terminals=demos.terminals[:end], episode_starts=demos.episode_starts[:n])
 
 
+def split_error(agent, demos, rows: int = 10000) -> tuple[float, float]:
+    """The deterministic action's squared error on up to ``rows`` demo rows, over the action components the
+    demos hold at the bound (|a| >= 0.999: a scripted controller's clipped command, tanh^-1 at its cap) and
+    over the others; the gripper, always +-1, is left out of both."""
+    import numpy as np
+
+    picked = np.random.default_rng(0).choice(len(demos), size=min(rows, len(demos)), replace=False)  # the same rows
+    actions = demos.actions[picked][:, :-1]
+    predicted = np.asarray(agent.eval_actions(demos.observations[picked]))[:, :-1]
+    at_bound = np.abs(actions) >= 0.999
+    error = (predicted - actions) ** 2
+    return float(error[at_bound].mean()), float(error[~at_bound].mean())
+
+
 class DeterministicPolicy:
     """Only the actor's deterministic action: ``evaluate`` then skips the (untrained) critic's calibration."""
 
@@ -186,13 +200,15 @@ def main(argv=None) -> int:
         if step % args.eval_every == 0 or step == args.steps:
             # the deterministic action's squared error on the last batch, the same measure for either loss
             error = float(np.mean((np.asarray(agent.eval_actions(batch["observations"])) - batch["actions"]) ** 2))
+            saturated, unsaturated = split_error(agent, demos)
             result = evaluate(DeterministicPolicy(agent), eval_env, args.eval_episodes, args.eval_seed)
             rows.append({
                 "label": args.label, "loss": args.loss, "task": args.task, "n_demos": demos.num_episodes, "demo_transitions": len(demos),
                 "action_mode": env.action_mode, "placement": placement, "noise_std": args.noise_std,
                 "wrong_mode_prob": args.wrong_mode_prob, "actor_dims": "x".join(map(str, args.actor_dims)),
                 "bc_batch": args.batch_size, "bc_lr": args.lr, "seed": args.seed, "step": step,
-                "bc_squared_error": round(error, 5), "success_rate": result["success_rate"],
+                "bc_squared_error": round(error, 5), "squared_error_saturated": round(saturated, 5),
+                "squared_error_unsaturated": round(unsaturated, 5), "success_rate": result["success_rate"],
                 "episode_length": round(result["episode_length"], 1), "eval_episodes": args.eval_episodes,
                 "eval_seed": args.eval_seed, "wall_s": round(time.perf_counter() - start, 1),
             })
@@ -202,7 +218,8 @@ def main(argv=None) -> int:
                 writer.writerows(rows)
             log(f"[probe {args.label}] step {step}: success {result['success_rate']:.0%} over "
                 f"{args.eval_episodes} episodes (mean length {result['episode_length']:.0f}), "
-                f"BC squared error {error:.4f}, {time.perf_counter() - start:.0f} s")
+                f"BC squared error {error:.4f} (saturated demo actions {saturated:.4f}, the others "
+                f"{unsaturated:.4f}), {time.perf_counter() - start:.0f} s")
     log(f"[probe {args.label}] wrote {out}")
     return 0
 
