@@ -35,6 +35,20 @@ def test_bc_fits_the_labelled_actions():
     assert float(info["bc_abs_error"]) == pytest.approx(final_error, abs=0.02)
 
 
+def test_the_squared_error_loss_is_the_weighted_squared_error_of_the_deterministic_action():
+    batch = dataset(64)
+    weights = jnp.concatenate([jnp.zeros(32), 2 * jnp.ones(32)])
+    agent = BCAgent.create(2, 3, 2, BCConfig(hidden_dims=(16,), lr=1e-3, loss="squared_error"))
+    _, info = agent.update({**batch, "weights": weights})
+    per_row = jnp.sum((agent.eval_actions(batch["observations"]) - batch["actions"]) ** 2, axis=-1)
+    assert float(info["bc_squared_error"]) == pytest.approx(float(jnp.mean(per_row[32:])), rel=1e-5)  # 0: left out
+    likelihood = BCAgent.create(2, 3, 2, BCConfig(hidden_dims=(16,), lr=1e-3))
+    assert "bc_squared_error" not in likelihood.update(batch)[1]
+    for _ in range(300):
+        agent, info = agent.update(batch)
+    assert float(info["bc_abs_error"]) < 0.05
+
+
 def test_rows_of_weight_zero_do_not_change_the_update():
     batch = dataset(64)
     noisy = {**batch, "actions": batch["actions"].at[:32].set(-batch["actions"][:32])}
@@ -56,3 +70,5 @@ def test_the_bc_actor_has_the_sac_actor_s_shape():
 def test_bad_bc_settings_are_named():
     with pytest.raises(ValueError, match="bc.lr"):
         BCConfig(lr=0.0)
+    with pytest.raises(ValueError, match=r"bc.loss: expected one of \['likelihood', 'squared_error'\], got 'mse'"):
+        BCConfig(loss="mse")

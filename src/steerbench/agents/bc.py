@@ -5,6 +5,10 @@ of the labelled actions, -sum_i w_i log pi(a_i | s_i) / sum_i w_i, with the
 same actor network and distribution as the SAC learner (:mod:`.networks`,
 :mod:`.distributions`), so a policy can move between the two.  The weights
 are how IWR and SIRIUS re-weight intervention samples; plain BC passes ones.
+
+``loss: squared_error`` fits the deterministic action tanh(mean) by the
+(weighted) squared error instead, as the experts' warm start does: not the
+paper's loss, a diagnostic switch (``docs/diagnosis.md``, section 6).
 """
 
 from __future__ import annotations
@@ -28,17 +32,24 @@ class BCConfig:
     hidden_dims: tuple[int, ...] = (256, 256, 256)  # as the SAC actor's (Table 4)
     lr: float = 3e-4
     batch_size: int = 256
+    loss: str = "likelihood"  # the paper's Gaussian-head likelihood; "squared_error" only to diagnose (above)
 
     def __post_init__(self) -> None:
+        if self.loss not in LOSSES:
+            raise ValueError(f"bc.loss: expected one of {list(LOSSES)}, got {self.loss!r}")
         if self.lr <= 0:
             raise ValueError(f"bc.lr: expected a positive learning rate, got {self.lr}")
         if self.batch_size < 1:
             raise ValueError(f"bc.batch_size: expected a positive integer, got {self.batch_size}")
 
 
+LOSSES = ("likelihood", "squared_error")
+
+
 class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
     actor: TrainState
     rng: jax.Array
+    loss: str = struct.field(pytree_node=False, default="likelihood")  # static: jit compiles one loss
 
     @classmethod
     def create(cls, seed: int, obs_dim: int, action_dim: int, config: BCConfig = BCConfig()) -> "BCAgent":
@@ -46,7 +57,7 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
         module = TanhGaussianActor(config.hidden_dims, action_dim)
         params = module.init(init_key, jnp.zeros((1, obs_dim)))["params"]
         actor = TrainState.create(apply_fn=module.apply, params=params, tx=optax.adam(config.lr))
-        return cls(actor=actor, rng=rng)
+        return cls(actor=actor, rng=rng, loss=config.loss)
 
     @jax.jit
     def update(self, batch):
@@ -55,8 +66,13 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
 
         def loss_fn(params):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
+            abs_error = jnp.mean(jnp.abs(jnp.tanh(means) - batch["actions"]))
+            if self.loss == "squared_error":
+                per_row = jnp.sum((jnp.tanh(means) - batch["actions"]) ** 2, axis=-1)
+                return jnp.sum(weights * per_row) / jnp.maximum(jnp.sum(weights), 1e-8), abs_error
             log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
-            return weighted_nll(log_probs, weights), jnp.mean(jnp.abs(jnp.tanh(means) - batch["actions"]))
+            return weighted_nll(log_probs, weights), abs_error
 
         (loss, abs_error), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
-        return self.replace(actor=self.actor.apply_gradients(grads=grads)), {"bc_nll": loss, "bc_abs_error": abs_error}
+        name = "bc_squared_error" if self.loss == "squared_error" else "bc_nll"
+        return self.replace(actor=self.actor.apply_gradients(grads=grads)), {name: loss, "bc_abs_error": abs_error}
