@@ -3,9 +3,10 @@
 Makes (or reuses) a demo file with the given environment and demo settings, clones
 the SAC actor on its first ``--demos`` episodes with the project's own loss
 (``--loss warm_start``: ``SACAgent.bc_update``, the expert trainer's warm start,
-squared error of the deterministic action, Adam; or ``--loss learner``: the
+squared error of the deterministic action, Adam; ``--loss learner``: the
 behaviour-cloning learners' own ``BCAgent.update``, the tanh-Gaussian likelihood
-that HG-DAgger, IWR and SIRIUS fit), and every ``--eval-every`` steps plays the
+that HG-DAgger, IWR and SIRIUS fit; ``--loss learner_squared_error``: the same
+learners with ``runs.bc.loss: squared_error``), and every ``--eval-every`` steps plays the
 deterministic policy on the fixed evaluation seeds (``--eval-seed`` + j, the
 experts' 100000..), printing the success rate.  One CSV row per evaluation goes to
 ``--out``.
@@ -64,8 +65,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--lr", type=float, default=3e-4)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--loss", default="warm_start", choices=["warm_start", "learner"],
-                        help="warm_start: the expert trainer's squared error; learner: the BC learners' likelihood")
+    parser.add_argument("--loss", default="warm_start", choices=["warm_start", "learner", "learner_squared_error"],
+                        help="warm_start: the expert trainer's squared error; learner: the BC learners' likelihood; "
+                             "learner_squared_error: the BC learners with runs.bc.loss squared_error")
     parser.add_argument("--out", help="CSV to write (default docs/expert_runs/square_bc_<label>.csv)")
     return parser.parse_args(argv)
 
@@ -151,7 +153,7 @@ def split_error(agent, demos, rows: int = 10000) -> tuple[float, float]:
     predicted = np.asarray(agent.eval_actions(demos.observations[picked]))[:, :-1]
     at_bound = np.abs(actions) >= 0.999
     error = (predicted - actions) ** 2
-    return float(error[at_bound].mean()), float(error[~at_bound].mean())
+    return tuple(float(error[rows].mean()) if rows.any() else float("nan") for rows in (at_bound, ~at_bound))
 
 
 class DeterministicPolicy:
@@ -178,8 +180,10 @@ def main(argv=None) -> int:
     demos, path, _ = ensure_demos(args, env, log)
     log(f"[probe {args.label}] {demos.num_episodes} demos, {len(demos)} transitions from {path}")
     obs_dim, action_dim = demos.observations.shape[1], demos.actions.shape[1]
-    if args.loss == "learner":
-        agent = BCAgent.create(args.seed, obs_dim, action_dim, BCConfig(tuple(args.actor_dims), args.lr, args.batch_size))
+    if args.loss.startswith("learner"):
+        loss = "squared_error" if args.loss == "learner_squared_error" else "likelihood"
+        config = BCConfig(tuple(args.actor_dims), args.lr, args.batch_size, loss=loss)
+        agent = BCAgent.create(args.seed, obs_dim, action_dim, config)
         step_of = BCAgent.update
     else:
         sac = SACConfig(actor_hidden_dims=tuple(args.actor_dims), num_qs=2, batch_size=args.batch_size)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from steerbench.agents.bc import BCAgent, BCConfig
-from steerbench.agents.losses import weighted_nll
+from steerbench.agents.losses import bc_loss, weighted_nll
 from steerbench.agents.sac import SACAgent, SACConfig
 
 
@@ -40,8 +40,11 @@ def test_the_squared_error_loss_is_the_weighted_squared_error_of_the_determinist
     weights = jnp.concatenate([jnp.zeros(32), 2 * jnp.ones(32)])
     agent = BCAgent.create(2, 3, 2, BCConfig(hidden_dims=(16,), lr=1e-3, loss="squared_error"))
     _, info = agent.update({**batch, "weights": weights})
-    per_row = jnp.sum((agent.eval_actions(batch["observations"]) - batch["actions"]) ** 2, axis=-1)
+    per_row = jnp.mean((agent.eval_actions(batch["observations"]) - batch["actions"]) ** 2, axis=-1)
     assert float(info["bc_squared_error"]) == pytest.approx(float(jnp.mean(per_row[32:])), rel=1e-5)  # 0: left out
+    unweighted = agent.update(batch)[1]["bc_squared_error"]  # all weights 1: the warm start's bc_loss
+    assert float(unweighted) == pytest.approx(float(bc_loss(agent.eval_actions(batch["observations"]),
+                                                            batch["actions"])), rel=1e-5)
     likelihood = BCAgent.create(2, 3, 2, BCConfig(hidden_dims=(16,), lr=1e-3))
     assert "bc_squared_error" not in likelihood.update(batch)[1]
     for _ in range(300):

@@ -86,20 +86,42 @@ def test_fig11_on_one_task_wraps_the_human_models_into_rows_of_four_panels(tmp_p
     axes = drawn[0].axes
     assert [ax.get_title() for ax in axes if ax.get_visible()] == [f"Lift: {h}" for h in gates]
     assert [ax.get_visible() for ax in axes] == [True] * 5 + [False] * 3  # 2 rows of 4, the last 3 slots unused
-    # the step axis is labelled under each column's lowest panel: random's (above an unused slot) and boltzmann's
+    # the step axis is labelled under each column's lowest panel: boltzmann's, and the three above unused slots
     assert [ax.get_xlabel() for ax in axes[:5]] == ["", "environment steps", "environment steps", "environment steps",
                                                     "environment steps"]
     assert [ax.get_ylabel() for ax in axes[:5]] == ["success", "", "", "", "success"]
 
 
-def test_figures_comparing_human_models_draw_only_the_tasks_run_under_two_of_them():
+def test_figures_comparing_human_models_draw_only_what_the_grid_runs_under_two_of_them():
     grid = [{"task": t, "algorithm": a, "human": h, "seed": 0} for t in ("lift", "can") for a in ("steer", "hil")
             for h in ("stagnation", "random") if t == "lift" or h == "stagnation"]
     assert {r["task"] for r in target("fig11").drawn_runs(grid)} == {"lift"}  # Can: the default human only
     assert {r["task"] for r in target("fig5").drawn_runs(grid)} == {"lift", "can"}  # one human model: every task
     can_only = [r for r in grid if r["task"] == "can"]
-    assert target("fig11").drawn_runs(can_only) == can_only  # no task compares two: every task it has
+    assert target("fig11").drawn_runs(can_only) == can_only  # nothing compares two: every run it has
     assert not target("fig11").drawn_runs([{**grid[0], "algorithm": "pvp"}])  # not one of Fig. 11's algorithms
+    # per task and algorithm: Can's STEER also under random is drawn, Can's HIL (stagnation only) is not ...
+    with_can_steer = grid + [{"task": "can", "algorithm": "steer", "human": "random", "seed": 0}]
+    cells = {(r["task"], r["algorithm"]) for r in target("fig11").drawn_runs(with_can_steer)}
+    assert cells == {("lift", "steer"), ("lift", "hil"), ("can", "steer")}
+    # ... unless a real person's run there makes two (the person's run counts, and is not returned)
+    person = {"task": "can", "algorithm": "hil", "human": "person", "seed": 0}
+    drawn_with_person = target("fig16").drawn_runs(grid, [person])
+    assert ("can", "hil", "stagnation") in {(r["task"], r["algorithm"], r["human"]) for r in drawn_with_person}
+    assert person not in drawn_with_person
+
+
+def test_the_footnote_says_what_was_kept_only_where_something_is_compared(tmp_path, drawn):
+    folders = [write_run(tmp_path, "lift", a, "stagnation", 0, 0.5) for a in ("steer", "hil")]
+    one_model = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",))
+    target("fig16").render(one_model, tmp_path / "fig16", "test")
+    folders.append(write_run(tmp_path, "lift", "steer", "random", 0, 0.5))
+    two_models = Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift",))
+    target("fig16").render(two_models, tmp_path / "fig16b", "test")
+    target("fig11").render(two_models, tmp_path / "fig11", "test")
+    footnotes = [" ".join(t.get_text() for t in fig.texts).replace("\n", " ") for fig in drawn]
+    assert ["Shown: each task's algorithms that the grid runs there under two" in f for f in footnotes] == [
+        False, True, True]
 
 
 def test_a_grid_cell_without_runs_says_so(tmp_path, drawn):
@@ -113,8 +135,8 @@ def test_a_grid_cell_without_runs_says_so(tmp_path, drawn):
     assert [ax.get_title() for ax in cells[:2]] == ["Lift", "Can"]
     assert [t.get_text() for t in cells[1].texts] == ["no can runs under\nreference (synthetic panel)"]
     assert not cells[1].get_lines() and all(not ax.texts for ax in (cells[0], cells[2], cells[3]))
-    target("fig16").render(sources, tmp_path / "fig16", "test")  # a row per algorithm: STEER, HIL
-    assert [[t.get_text() for t in ax.texts] for ax in drawn[1].axes] == [[], [], [], ["no can runs of\nHIL"]]
+    target("fig16").render(sources, tmp_path / "fig16", "test")  # per task, the algorithms it has runs of
+    assert [ax.get_title() for ax in drawn[1].axes if ax.get_visible()] == ["Lift: STEER", "Lift: HIL", "Can: STEER"]
 
 
 def test_fig19_draws_only_its_tasks_and_the_perfect_expert_runs(tmp_path, drawn):
@@ -226,10 +248,10 @@ def test_fig16_wraps_the_algorithms_into_rows_of_four_panels_per_task(tmp_path, 
 def test_fig16_says_which_cell_has_no_runs_and_draws_no_step_axis_there(tmp_path, drawn):
     folders = [write_run(tmp_path, t, a, "stagnation", 0, 0.5) for t, a in (("lift", "steer"), ("lift", "hil"),
                                                                              ("can", "steer"))]
-    target("fig16").render(Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can")),
-                           tmp_path / "fig16", "test")
+    target("fig16").render(Sources(runs=tuple(str(f / "metrics.csv") for f in folders), tasks=("lift", "can"),
+                                   missing=("can/hil/stagnation/seed0",)), tmp_path / "fig16", "test")
     cells = {ax.get_title(): ax for ax in drawn[0].axes if ax.get_visible() and ax.get_title()}
-    assert [t.get_text() for t in cells["Can: HIL"].texts] == ["no can runs of\nHIL"]
+    assert [t.get_text() for t in cells["Can: HIL"].texts] == ["no can runs of\nHIL"]  # awaited: its panel is drawn
     assert len(cells["Can: HIL"].get_xticks()) == 0 and not cells["Can: HIL"].get_lines()
     assert len(cells["Can: STEER"].get_xticks()) > 0 and len(cells["Lift: HIL"].get_xticks()) > 0
 

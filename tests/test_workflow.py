@@ -227,7 +227,7 @@ def test_a_reproduction_with_no_shipped_run_says_how_to_recompute_it(workdir):
     assert result.returncode != 0
     said = result.stdout + result.stderr
     assert "none of its 55 runs' metrics.csv is shipped under shipped/lite/runs/" in said  # 25 + 15 + 15
-    assert "(lift: steer, steer_no_decay, hil, hg_dagger, rlif seed 0,1,2,3,4 | can: " in said
+    assert "(lift: steer, steer_no_decay, hil, hg_dagger, rlif seed 0,1,2,3,4 under stagnation | can: " in said
     assert "--config scale=lite" in result.stdout + result.stderr
 
 

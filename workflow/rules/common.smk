@@ -198,8 +198,15 @@ def run_job_json(wildcards):
     return json.dumps(run_settings_for(CFG, wildcards.task, wildcards.algorithm))
 
 
-def figure_runs(name, runs):
-    return TARGETS[name].drawn_runs(runs)
+def figure_runs(name, runs, people=()):
+    """The grid's runs a target draws; ``people``: real people's run files, which count where it compares."""
+    return TARGETS[name].drawn_runs(runs, [person_run(path) for path in people])
+
+
+def person_run(path):
+    """A real person's run file, .../<task>/<algorithm>/person/seed<n>/<file>, as a run dict."""
+    task, algorithm, human, seed = path.split("/")[-5:-1]
+    return {"task": task, "algorithm": algorithm, "human": human, "seed": int(seed.removeprefix("seed"))}
 
 
 def run_files():
@@ -210,11 +217,11 @@ def shipped_run_file(run, file):
     return f"shipped/{run_dir(REPRO, run).removeprefix('results/')}/{file}"
 
 
-def reproduction_runs(name):
+def reproduction_runs(name, people=()):
     """(run files, runs still missing, all its runs) of a reproduction target: the shipped runs at
     figures.scale, or this DAG's own when it runs at that scale.  A target renders from the shipped subset and
     its caption lists the rest; with none shipped, the error says how to compute them."""
-    runs, file = figure_runs(name, run_grid(resolved_config(REPRO))), TARGETS[name].run_file
+    runs, file = figure_runs(name, run_grid(resolved_config(REPRO)), people), TARGETS[name].run_file
     shipped = [os.path.isfile(shipped_run_file(r, file)) for r in runs]
     if REPRO == SCALE:
         return [shipped_run_file(r, file) if is_shipped else f"{run_dir(SCALE, r)}/{file}"
@@ -223,7 +230,7 @@ def reproduction_runs(name):
     if not paths:
         raise ValueError(
             f"figures/{name} is the {REPRO} reproduction, but none of its {len(runs)} runs' {file} is shipped under "
-            f"shipped/{REPRO}/runs/ ({runs_text(runs)}); recompute them with: snakemake --cores 2 "
+            f"shipped/{REPRO}/runs/ ({runs_text(runs, name_humans=True)}); recompute them with: snakemake --cores 2 "
             f"figures/{name}.pdf --config scale={REPRO}"
         )
     return paths, [r for r, is_shipped in zip(runs, shipped) if not is_shipped], runs
@@ -250,12 +257,13 @@ def target_sources(wildcards):
         signals = reproduction_signals() if reproduction else {task: signals_file(task) for task in HUMAN_TASKS}
         return list(signals.values()), "--signals " + " ".join(f"{t}={p}" for t, p in signals.items())
     if reproduction:
-        paths, missing, runs = reproduction_runs(wildcards.name)
-        paths += people_runs(wildcards.name, f"shipped/{REPRO}/runs")
+        people = people_runs(wildcards.name, f"shipped/{REPRO}/runs")
+        paths, missing, runs = reproduction_runs(wildcards.name, people)
     else:
-        runs = figure_runs(wildcards.name, RUNS)
+        people = people_runs(wildcards.name, f"{RESULTS}/runs")
+        runs = figure_runs(wildcards.name, RUNS, people)
         paths, missing = [f"{run_dir(SCALE, run)}/{TARGETS[wildcards.name].run_file}" for run in runs], []
-        paths += people_runs(wildcards.name, f"{RESULTS}/runs")
+    paths += people
     tasks = list(dict.fromkeys(r["task"] for r in runs))
     names = " ".join(f"{r['task']}/{r['algorithm']}/{r['human']}/seed{r['seed']}" for r in missing)
     # a reproduction task with no shipped expert has no runs to wait for: its panels say so

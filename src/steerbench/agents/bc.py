@@ -7,8 +7,9 @@ same actor network and distribution as the SAC learner (:mod:`.networks`,
 are how IWR and SIRIUS re-weight intervention samples; plain BC passes ones.
 
 ``loss: squared_error`` fits the deterministic action tanh(mean) by the
-(weighted) squared error instead, as the experts' warm start does: not the
-paper's loss, a diagnostic switch (``docs/diagnosis.md``, section 6).
+(weighted) squared error instead, the experts' warm-start fit of the mean
+without its spread term (these learners act with the mean): not the paper's
+loss, a diagnostic switch (``docs/diagnosis.md``, section 6).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from flax import struct
 from flax.training.train_state import TrainState
 
 from .distributions import tanh_gaussian_log_prob
-from .losses import weighted_nll
+from .losses import weighted_nll, weighted_squared_error
 from .networks import TanhGaussianActor
 from .policy import TanhGaussianPolicy
 
@@ -68,8 +69,7 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
             abs_error = jnp.mean(jnp.abs(jnp.tanh(means) - batch["actions"]))
             if self.loss == "squared_error":
-                per_row = jnp.sum((jnp.tanh(means) - batch["actions"]) ** 2, axis=-1)
-                return jnp.sum(weights * per_row) / jnp.maximum(jnp.sum(weights), 1e-8), abs_error
+                return weighted_squared_error(jnp.tanh(means), batch["actions"], weights), abs_error
             log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
             return weighted_nll(log_probs, weights), abs_error
 

@@ -44,6 +44,12 @@ def bc_loss(policy_actions, demo_actions):
     return jnp.mean((policy_actions - jnp.clip(demo_actions, -1.0, 1.0)) ** 2)
 
 
+def weighted_squared_error(policy_actions, actions, weights):
+    """:func:`bc_loss` with rows weighted: the weighted mean over rows of each row's mean squared error."""
+    per_row = jnp.mean((policy_actions - jnp.clip(actions, -1.0, 1.0)) ** 2, axis=-1)
+    return jnp.sum(weights * per_row) / jnp.maximum(jnp.sum(weights), 1e-8)
+
+
 def spread_nll(means, log_stds, demo_actions):
     """Negative log-likelihood of the demo actions per action dimension, with the policy's mean held fixed.
 

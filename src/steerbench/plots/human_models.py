@@ -45,9 +45,17 @@ REFERENCE = PANEL  # the reference humans' key in the tables: the panel, or real
 HUMAN_LABELS = {"perfect_expert": "perfect expert (pi* corrects)", "stagnation_rates": "stagnation (rates fit)"}
 
 
-# what Target.drawn_runs keeps of the grid for a figure comparing human models, said in its footnote
-COMPARED_TASKS = ("Tasks: those on which the grid runs these algorithms under two or more of the human models "
-                  "(the others' runs, under the default human only, are Fig. 5's).")
+def compared_text(metrics: pd.DataFrame, missing: list[dict]) -> str:
+    """The footnote's sentence on what ``Target.drawn_runs`` kept of the grid, where it kept a comparison."""
+    cells = [(r["task"], r["algorithm"], r["human"]) for r in missing]
+    cells += list(zip(metrics["task"], metrics["algorithm"], metrics["human"]))
+    humans_of = {}
+    for task, algorithm, human in cells:
+        humans_of.setdefault((task, algorithm), set()).add(human)
+    if not any(len(humans) > 1 for humans in humans_of.values()):
+        return ""
+    return (" Shown: each task's algorithms that the grid runs there under two or more of these human models "
+            "(the others, under the default human only, are in Figs. 5 and 10).")
 
 
 def human_label(human: str, reference: ReferenceHumans | None = None) -> str:
@@ -146,7 +154,8 @@ def render_fig11(target, sources, out_stem: Path, scale: str) -> list[Path]:
                                      "pi_h correcting).")
     if one_task:
         panels_text = panels_text.replace("Rows:", "Panels:", 1)
-    caption = _caption(metrics, scale, sources, f"{panels_text} {COMPARED_TASKS}", reference)
+    missing = [parse_run_name(name) for name in sources.missing]
+    caption = _caption(metrics, scale, sources, panels_text + compared_text(metrics, missing), reference)
     finish_figure(fig, target.title, caption, right=0.84)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)
@@ -384,20 +393,27 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
     """
     metrics, reference = _shown(target, sources)
     tasks = _order(metrics["task"], TASK_ORDER)
-    algorithms = _order(metrics["algorithm"], target.algorithms)
+    # each task's block: the algorithms it has runs of, or is waiting for
+    missing = [parse_run_name(name) for name in sources.missing]
+    algorithms_on = {task: _order(set(metrics.loc[metrics["task"] == task, "algorithm"])
+                                  | {run["algorithm"] for run in missing if run["task"] == task}, target.algorithms)
+                     for task in tasks}
     humans = _order(metrics["human"], target.humans)
     palette = ["#000000", "#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#999999", "#F0E442"]
     colour = {human: ("#000000" if human == REFERENCE else palette[1 + i % (len(palette) - 1)])
               for i, human in enumerate(h for h in humans)}
-    columns = min(4, len(algorithms))
-    rows_per_task = -(-len(algorithms) // columns)
-    fig, axes = plt.subplots(len(tasks) * rows_per_task, columns, squeeze=False, sharey=True,
-                             figsize=(2.6 * columns + 2.0, 2.1 * len(tasks) * rows_per_task + 0.6))
+    columns = min(4, max(len(algorithms) for algorithms in algorithms_on.values()))
+    rows_of = {task: -(-len(algorithms_on[task]) // columns) for task in tasks}
+    n_rows = sum(rows_of.values())
+    fig, axes = plt.subplots(n_rows, columns, squeeze=False, sharey=True,
+                             figsize=(2.6 * columns + 2.0, 2.1 * n_rows + 0.6))
     styles = algorithm_styles(metrics)
     rows = []
-    for j, task in enumerate(tasks):
-        for k in range(rows_per_task * columns):
-            ax = axes[j * rows_per_task + k // columns][k % columns]
+    first_row = 0
+    for task in tasks:
+        algorithms = algorithms_on[task]
+        for k in range(rows_of[task] * columns):
+            ax = axes[first_row + k // columns][k % columns]
             if k >= len(algorithms):
                 ax.set_visible(False)
                 continue
@@ -422,11 +438,13 @@ def render_fig16(target, sources, out_stem: Path, scale: str) -> list[Path]:
                 ax.set_ylabel("intervention rate", fontsize=8)
             if k + columns >= len(algorithms):  # the lowest panel of its column in this task's block
                 ax.set_xlabel("environment steps", fontsize=8)
+        first_row += rows_of[task]
     shared_legend(fig, axes, fontsize=7)
     windows = sorted(set(metrics["rate_window"].dropna().astype(int)))
     window = "/".join(str(w) for w in windows) or "rate_window"
     caption = _caption(metrics, scale, sources, f"Intervention rate: the share of the last {window} training "
-                       f"steps under a takeover, at each evaluation; mean over seeds. {COMPARED_TASKS}", reference)
+                       f"steps under a takeover, at each evaluation; mean over seeds.{compared_text(metrics, missing)}",
+                       reference)
     finish_figure(fig, target.title, caption, right=0.8)
     written = save_figure(fig, out_stem)
     labels = algorithm_labels(metrics)

@@ -70,22 +70,23 @@ class Target:
         return (run["algorithm"] in self.algorithms and (run["human"] == self.human or run["human"] in self.humans)
                 and (not self.tasks or run["task"] in self.tasks))
 
-    def drawn_runs(self, runs: list[dict]) -> list[dict]:
+    def drawn_runs(self, runs: list[dict], others=()) -> list[dict]:
         """The runs of a grid (dicts as ``draws_run`` takes) this target draws.
 
-        A target that compares human models draws only the tasks on which the grid runs its algorithms under
-        at least two of them: the lite grid runs the gating models on Lift alone, and a Can or Square column
-        under the default human only would compare nothing (Fig. 5 shows those runs).  Where no task has two,
-        it draws every task it has.
+        A target that compares human models draws a task's algorithm only where the grid runs it there under
+        at least two of them (``others``, such as real people's runs found on disk, count too but are not
+        returned): the lite grid runs the gating models on Lift alone, and a Can or Square panel under the
+        default human only would compare nothing (Figs. 5 and 10 show those runs).  Where nothing is run
+        under two, it draws every run it has.
         """
         mine = [run for run in runs if self.draws_run(run)]
         if not self.compares_humans:
             return mine
-        humans_on = {}
-        for run in mine:
-            humans_on.setdefault(run["task"], set()).add(run["human"])
-        compared = {task for task, humans in humans_on.items() if len(humans) > 1}
-        return [run for run in mine if run["task"] in compared] if compared else mine
+        humans_of = {}
+        for run in [*mine, *others]:
+            humans_of.setdefault((run["task"], run["algorithm"]), set()).add(run["human"])
+        compared = {cell for cell, humans in humans_of.items() if len(humans) > 1}
+        return [run for run in mine if (run["task"], run["algorithm"]) in compared] if compared else mine
 
     @property
     def compares_humans(self) -> bool:
