@@ -359,7 +359,8 @@ DEMO, ROBOT, INTERVENTION, PRE_INTERVENTION = 0, 1, 2, 3
 
 
 class BCLearner(Algorithm):
-    """Behaviour cloning (weighted likelihood, ``agents/bc.py``) on ``self.data``; acts with the policy's mean.
+    """Behaviour cloning (weighted likelihood, or ``runs.bc.loss``: ``agents/bc.py``) on ``self.data``; acts with
+    the policy's mean.
 
     There is no exploration noise to add: an imitation learner runs its best
     guess, and the human corrects it.  Subclasses decide what joins the data

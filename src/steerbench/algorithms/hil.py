@@ -9,10 +9,11 @@ they are sampled far more often than one row among the whole replay;
 Algorithm 1 itself only appends them to D_pi (set it false for that).
 
 ``human_transitions_to_replay: false`` keeps the human's transitions out of the
-replay buffer too (with the copy off, out of the critic altogether, as STEER's
-routing does): not HIL, a diagnostic switch, so that one change tells whether
-the corrections in the critic's data are what makes it optimistic
-(``docs/diagnosis.md``).
+replay buffer.  With the copy still on they reach the critic through the demo
+half; with both false they reach it nowhere, as in STEER's routing.  That is
+not HIL but a diagnostic switch: one change from the run without the copy
+tells whether the corrections in the critic's data make it optimistic
+(``docs/diagnosis.md``, section 5).
 """
 
 from __future__ import annotations

@@ -24,7 +24,8 @@ import pandas as pd
 
 from ..errors import InputError
 from .common import finish_figure, markdown_page, save_figure, shared_legend
-from .run_curves import TASK_ORDER, algorithm_labels, algorithm_styles, empty_panel, missing_runs_text, parse_run_name, run_file_pattern
+from .registry import ordered_tasks
+from .run_curves import algorithm_labels, algorithm_styles, empty_panel, missing_runs_text, parse_run_name, run_file_pattern
 
 POINTS_PATH = run_file_pattern("takeover_points.csv")
 POINT_COLUMNS = ("env_step", "q_star_human", "q_star_pi_star", "q_star_final", "q_final_final", "q_final_human")
@@ -174,8 +175,7 @@ def render_fig3(target, sources, out_stem: Path, scale: str) -> list[Path]:
 
 
 def _tasks(points: pd.DataFrame, expected) -> list[str]:
-    present = set(points["task"]) | set(expected)
-    return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
+    return ordered_tasks(set(points["task"]) | set(expected))
 
 
 def _caption(points: pd.DataFrame, scale: str, sources, what: str) -> str:
