@@ -32,6 +32,7 @@ class HILConfig:
 @register("hil", label="HIL", colour="#0072B2")
 class HIL(SACLearner):
     Config = HILConfig
+    required_config = ("interventions_to_offline", "human_transitions_to_replay")  # what `route` reads
 
     def offline_capacity(self) -> int:
         return self.spec.replay_capacity if self.config.interventions_to_offline else 0

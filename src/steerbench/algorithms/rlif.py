@@ -54,6 +54,7 @@ class RLIFConfig:
     task_reward: bool = False  # add the task reward to the intervention penalty
     penalty: float = -1.0  # reward of the learner's transition that led to a takeover
     interventions_to_offline: bool = False  # HIL-SERL's copy into the offline half; the original has none
+    human_transitions_to_replay: bool = True  # as HIL's: the human's steps in the replay buffer (false: diagnosis only)
 
     def __post_init__(self) -> None:
         if self.penalty >= 0:
