@@ -67,9 +67,10 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
 
         def loss_fn(params):
             means, log_stds = self.actor.apply_fn({"params": params}, batch["observations"])
-            abs_error = jnp.mean(jnp.abs(jnp.tanh(means) - batch["actions"]))
+            deterministic = jnp.tanh(means)
+            abs_error = jnp.mean(jnp.abs(deterministic - batch["actions"]))
             if self.loss == "squared_error":
-                return weighted_squared_error(jnp.tanh(means), batch["actions"], weights), abs_error
+                return weighted_squared_error(deterministic, batch["actions"], weights), abs_error
             log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
             return weighted_nll(log_probs, weights), abs_error
 

@@ -38,6 +38,7 @@ from ..errors import InputError
 from ..runs.mixture import PERSON
 from .common import finish_figure, markdown_page, note_empty_cell, save_figure, shared_legend
 from .reference import PANEL, ReferenceHumans, resolve_reference
+from .registry import compared_cells
 from .run_curves import (TASK_ORDER, algorithm_labels, algorithm_styles, curve_summary, draw_mean_curves,
                          missing_runs_text, parse_run_name, read_run_metrics, runs_caption)
 
@@ -47,12 +48,8 @@ HUMAN_LABELS = {"perfect_expert": "perfect expert (pi* corrects)", "stagnation_r
 
 def compared_text(metrics: pd.DataFrame, missing: list[dict]) -> str:
     """The footnote's sentence on what ``Target.drawn_runs`` kept of the grid, where it kept a comparison."""
-    cells = [(r["task"], r["algorithm"], r["human"]) for r in missing]
-    cells += list(zip(metrics["task"], metrics["algorithm"], metrics["human"]))
-    humans_of = {}
-    for task, algorithm, human in cells:
-        humans_of.setdefault((task, algorithm), set()).add(human)
-    if not any(len(humans) > 1 for humans in humans_of.values()):
+    shown = metrics[["task", "algorithm", "human"]].drop_duplicates().to_dict("records")
+    if not compared_cells([*missing, *shown]):
         return ""
     return (" Shown: each task's algorithms that the grid runs there under two or more of these human models "
             "(the others, under the default human only, are in Figs. 5 and 10).")

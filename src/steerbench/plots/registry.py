@@ -82,10 +82,7 @@ class Target:
         mine = [run for run in runs if self.draws_run(run)]
         if not self.compares_humans:
             return mine
-        humans_of = {}
-        for run in [*mine, *others]:
-            humans_of.setdefault((run["task"], run["algorithm"]), set()).add(run["human"])
-        compared = {cell for cell, humans in humans_of.items() if len(humans) > 1}
+        compared = compared_cells([*mine, *others])
         return [run for run in mine if (run["task"], run["algorithm"]) in compared] if compared else mine
 
     @property
@@ -209,6 +206,15 @@ def target(name: str) -> Target:
     if name not in TARGETS:
         raise KeyError(f"{name!r} is not a registered figure or table; registered: {sorted(TARGETS)}")
     return TARGETS[name]
+
+
+def compared_cells(runs) -> set[tuple[str, str]]:
+    """The (task, algorithm) pairs that ``runs`` (dicts with task, algorithm, human) have under two or more
+    human models: what a target comparing human models keeps (:meth:`Target.drawn_runs`)."""
+    humans_of = {}
+    for run in runs:
+        humans_of.setdefault((run["task"], run["algorithm"]), set()).add(run["human"])
+    return {cell for cell, humans in humans_of.items() if len(humans) > 1}
 
 
 def ordered_tasks(tasks) -> list[str]:
