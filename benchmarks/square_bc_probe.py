@@ -5,8 +5,8 @@ the SAC actor on its first ``--demos`` episodes with the project's own loss
 (``--loss warm_start``: ``SACAgent.bc_update``, the expert trainer's warm start,
 squared error of the deterministic action, Adam; ``--loss learner``: the
 behaviour-cloning learners' own ``BCAgent.update``, the tanh-Gaussian likelihood
-that HG-DAgger, IWR and SIRIUS fit; ``--loss learner_squared_error``: the same
-learners with ``runs.bc.loss: squared_error``), and every ``--eval-every`` steps plays the
+that HG-DAgger, IWR and SIRIUS fit; ``--loss learner_squared_error`` and
+``--loss learner_robomimic_gaussian``: the same learners with that ``runs.bc.loss``), and every ``--eval-every`` steps plays the
 deterministic policy on the fixed evaluation seeds (``--eval-seed`` + j, the
 experts' 100000..), printing the success rate.  One CSV row per evaluation goes to
 ``--out``.
@@ -65,9 +65,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--lr", type=float, default=3e-4)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--loss", default="warm_start", choices=["warm_start", "learner", "learner_squared_error"],
+    parser.add_argument("--loss", default="warm_start", choices=["warm_start", "learner", "learner_squared_error",
+                                                                  "learner_robomimic_gaussian"],
                         help="warm_start: the expert trainer's squared error; learner: the BC learners' likelihood; "
-                             "learner_squared_error: the BC learners with runs.bc.loss squared_error")
+                             "learner_<loss>: the BC learners with runs.bc.loss <loss>")
     parser.add_argument("--out", help="CSV to write (default docs/expert_runs/square_bc_<label>.csv)")
     return parser.parse_args(argv)
 
@@ -181,7 +182,7 @@ def main(argv=None) -> int:
     log(f"[probe {args.label}] {demos.num_episodes} demos, {len(demos)} transitions from {path}")
     obs_dim, action_dim = demos.observations.shape[1], demos.actions.shape[1]
     if args.loss.startswith("learner"):
-        loss = "squared_error" if args.loss == "learner_squared_error" else "likelihood"
+        loss = args.loss.removeprefix("learner_") if args.loss != "learner" else "likelihood"
         config = BCConfig(tuple(args.actor_dims), args.lr, args.batch_size, loss=loss)
         agent = BCAgent.create(args.seed, obs_dim, action_dim, config)
         step_of = BCAgent.update

@@ -73,5 +73,25 @@ def test_the_bc_actor_has_the_sac_actor_s_shape():
 def test_bad_bc_settings_are_named():
     with pytest.raises(ValueError, match="bc.lr"):
         BCConfig(lr=0.0)
-    with pytest.raises(ValueError, match=r"bc.loss: expected one of \['likelihood', 'squared_error'\], got 'mse'"):
+    with pytest.raises(ValueError, match=r"bc.loss: expected one of \['likelihood', 'robomimic_gaussian', 'squared_error'\], got 'mse'"):
         BCConfig(loss="mse")
+
+
+def test_the_robomimic_gaussian_is_a_normal_on_the_action_around_tanh_of_the_mean():
+    from steerbench.agents.distributions import bounded_mean_gaussian_log_prob
+
+    means, log_stds = jnp.array([[0.5, 8.0]]), jnp.array([[jnp.log(0.2), -10.0]])  # the second std: under the floor
+    actions = jnp.array([[0.1, 1.0]])  # the second at the bound, where tanh^-1 is infinite
+    expected = sum(float(jax.scipy.stats.norm.logpdf(a, np.tanh(m), s))
+                   for a, m, s in [(0.1, 0.5, 0.2), (1.0, 8.0, 0.01)])
+    assert float(bounded_mean_gaussian_log_prob(means, log_stds, actions)[0]) == pytest.approx(expected, rel=1e-5)
+
+
+def test_the_robomimic_gaussian_fits_actions_at_the_bound():
+    batch = dataset()
+    saturated = {**batch, "actions": jnp.sign(batch["actions"])}  # every component at +-1, as scripted demos often are
+    agent = BCAgent.create(0, 3, 2, BCConfig(hidden_dims=(32, 32), lr=3e-3, loss="robomimic_gaussian"))
+    for _ in range(300):
+        agent, info = agent.update(saturated)
+    assert "bc_nll" in info
+    assert float(info["bc_abs_error"]) < 0.1

@@ -297,7 +297,7 @@ $defs:
           hidden_dims: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
           lr: {type: number, exclusiveMinimum: 0}
           batch_size: {type: integer, minimum: 1}
-          loss: {enum: [likelihood, squared_error]}
+          loss: {enum: [likelihood, robomimic_gaussian, squared_error]}
   algorithms:
     type: object
     description: registered algorithm -> its settings (the fields of its Config dataclass)

@@ -6,10 +6,16 @@ same actor network and distribution as the SAC learner (:mod:`.networks`,
 :mod:`.distributions`), so a policy can move between the two.  The weights
 are how IWR and SIRIUS re-weight intervention samples; plain BC passes ones.
 
-``loss: squared_error`` fits the deterministic action tanh(mean) by the
-(weighted) squared error instead, the experts' warm-start fit of the mean
-without its spread term (these learners act with the mean): not the paper's
-loss, a diagnostic switch (``docs/diagnosis.md``, section 6).
+Three losses (``runs.bc.loss``), all on the same actor outputs (mean, log-std):
+
+- ``likelihood``: the tanh-squashed Gaussian's, the SAC learner's own distribution;
+- ``robomimic_gaussian``: robomimic's Gaussian head, a Gaussian on the action
+  with mean tanh(mean) and a floor on its spread (what IWR and SIRIUS build on);
+- ``squared_error``: the deterministic action tanh(mean) by (weighted) squared
+  error, the experts' warm-start fit of the mean without its spread term.
+
+These learners act with the mean, tanh(mean), whichever loss fit it.  Why three:
+``docs/diagnosis.md``, section 6.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ import optax
 from flax import struct
 from flax.training.train_state import TrainState
 
-from .distributions import tanh_gaussian_log_prob
+from .distributions import bounded_mean_gaussian_log_prob, tanh_gaussian_log_prob
 from .losses import weighted_nll, weighted_squared_error
 from .networks import TanhGaussianActor
 from .policy import TanhGaussianPolicy
@@ -33,7 +39,7 @@ class BCConfig:
     hidden_dims: tuple[int, ...] = (256, 256, 256)  # as the SAC actor's (Table 4)
     lr: float = 3e-4
     batch_size: int = 256
-    loss: str = "likelihood"  # the paper's Gaussian-head likelihood; "squared_error" only to diagnose (above)
+    loss: str = "likelihood"  # one of LOSSES (above)
 
     def __post_init__(self) -> None:
         if self.loss not in LOSSES:
@@ -44,7 +50,7 @@ class BCConfig:
             raise ValueError(f"bc.batch_size: expected a positive integer, got {self.batch_size}")
 
 
-LOSSES = ("likelihood", "squared_error")
+LOSSES = ("likelihood", "robomimic_gaussian", "squared_error")
 
 
 class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
@@ -71,7 +77,10 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
             abs_error = jnp.mean(jnp.abs(deterministic - batch["actions"]))
             if self.loss == "squared_error":
                 return weighted_squared_error(deterministic, batch["actions"], weights), abs_error
-            log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
+            if self.loss == "robomimic_gaussian":
+                log_probs = bounded_mean_gaussian_log_prob(means, log_stds, batch["actions"])
+            else:
+                log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
             return weighted_nll(log_probs, weights), abs_error
 
         (loss, abs_error), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)

@@ -1,4 +1,8 @@
-"""The tanh-squashed Gaussian policy distribution, shared by the SAC and the behaviour-cloning learners."""
+"""The tanh-squashed Gaussian policy distribution, shared by the SAC and the behaviour-cloning learners.
+
+The behaviour-cloning learners may instead read the same actor outputs as
+robomimic's Gaussian head does (:func:`bounded_mean_gaussian_log_prob`).
+"""
 
 from __future__ import annotations
 
@@ -25,3 +29,18 @@ def tanh_gaussian_log_prob(means, log_stds, actions, bound: float = 0.999):
     actions = jnp.clip(actions, -bound, bound)
     pre_tanh = jnp.arctanh(actions)
     return jnp.sum(gaussian_log_prob(pre_tanh, means, log_stds) - jnp.log1p(-actions**2), axis=-1)
+
+
+ROBOMIMIC_MIN_STD = 0.01  # robomimic's BC config: algo.gaussian.min_std
+
+
+def bounded_mean_gaussian_log_prob(means, log_stds, actions, min_std: float = ROBOMIMIC_MIN_STD):
+    """log N(a; tanh(mean), max(std, min_std)), summed over the action: robomimic's Gaussian head.
+
+    robomimic's ``GaussianActorNetwork`` (``use_tanh=False``, its default) bounds the mean with tanh and
+    puts the Gaussian on the action itself, so an action at the bound (+-1) costs a finite squared
+    distance; the tanh-squashed likelihood (:func:`tanh_gaussian_log_prob`) clips it to 0.999 and pays
+    tanh^-1 and the Jacobian's log there instead.  The deterministic action, tanh(mean), is the same.
+    """
+    log_stds = jnp.maximum(log_stds, jnp.log(min_std))
+    return jnp.sum(gaussian_log_prob(jnp.clip(actions, -1.0, 1.0), jnp.tanh(means), log_stds), axis=-1)
