@@ -46,11 +46,17 @@ def quiet(*_):
     pass
 
 
+# The point-mass expert's budget: at 4000 steps three seeds stood at 85-90 % on one machine and another
+# machine's numerics tipped seed 0 below; from 5000 all three succeed on every evaluation episode.
+POINT_MASS_STEPS = 5000
+
+
 @pytest.fixture(scope="session")
 def trained_point_mass(tmp_path_factory):
-    """A point-mass expert trained for 4000 steps: its folder and evaluation rows."""
+    """A point-mass expert trained for POINT_MASS_STEPS steps: its folder and evaluation rows."""
     out = tmp_path_factory.mktemp("point_mass")
-    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=4000), out, log=quiet).run()
+    rows = ExpertTrainer(PointMassEnv(), point_mass_demos(5), tiny_config(total_steps=POINT_MASS_STEPS), out,
+                         log=quiet).run()
     return out, rows
 
 

@@ -14,7 +14,7 @@ from steerbench.experts import distill as distill_module
 from steerbench.experts.distill import DistillConfig, distill_expert, reusable_student, teacher_steps
 from steerbench.experts.train import ExpertTrainer
 
-from conftest import quiet, tiny_config
+from conftest import POINT_MASS_STEPS, quiet, tiny_config
 
 
 def test_teachers_are_the_best_training_checkpoints_best_first_the_later_among_ties():
@@ -101,8 +101,8 @@ def test_the_student_joins_the_checkpoints_and_a_rerun_reuses_it(trained_point_m
     trained, rows = trained_point_mass
     out = tmp_path / "expert"
     shutil.copytree(trained, out)
-    config = tiny_config(total_steps=4000, distill=DistillConfig(teachers=2, episodes=12, bc_steps=300,
-                                                                 dagger_rounds=1, dagger_bc_steps=100))
+    distill = DistillConfig(teachers=2, episodes=12, bc_steps=300, dagger_rounds=1, dagger_bc_steps=100)
+    config = tiny_config(total_steps=POINT_MASS_STEPS, distill=distill)
     env = PointMassEnv()
     template = ExpertTrainer(env, point_mass_demos(1), config, tmp_path / "unused", log=quiet).agent
     load = lambda relative: load_agent(out / relative, template)  # noqa: E731

@@ -21,7 +21,7 @@ from steerbench.experts.train import (
 
 from steerbench.runs.evaluation import discounted_returns
 
-from conftest import TINY_SAC, quiet, tiny_config
+from conftest import POINT_MASS_STEPS, TINY_SAC, quiet, tiny_config
 
 
 @pytest.mark.slow
@@ -31,8 +31,9 @@ def test_sac_learns_the_point_mass_and_q_stays_in_the_unit_interval(trained_poin
     # evaluations happen at the first episode boundary (horizon 30) at or past each
     # multiple of eval_every, the last at the end of the budget
     steps = [r["step"] for r in rows]
-    assert steps[0] == 0 and len(steps) == 5
-    for mark, step in zip([1000, 2000, 3000, 4000], steps[1:]):
+    marks = list(range(1000, POINT_MASS_STEPS + 1, 1000))
+    assert steps[0] == 0 and len(steps) == len(marks) + 1
+    for mark, step in zip(marks, steps[1:]):
         assert mark <= step < mark + 30
     assert rows[0]["success_rate"] < 0.5  # the untrained policy mostly fails
     assert max(r["success_rate"] for r in rows[-2:]) >= 0.9

@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from conftest import quiet, tiny_config
+from conftest import POINT_MASS_STEPS, quiet, tiny_config
 from steerbench.config import to_jsonable
 from point_mass import PointMassEnv
 from steerbench.experts.bundle import load_agent
@@ -64,7 +64,7 @@ def test_binomial_tolerance_shrinks_with_episodes_and_allows_a_failure_at_100_pe
 def shipped(trained_point_mass, tmp_path):
     """The trained point mass, selected, measured on test seeds and shipped as the rule would."""
     out, rows = trained_point_mass
-    config = tiny_config(total_steps=4000, test_episodes=40)
+    config = tiny_config(total_steps=POINT_MASS_STEPS, test_episodes=40)
     template = ExpertTrainer(PointMassEnv(), _demos(), config, tmp_path / "template", log=quiet).agent
     load = lambda relative: load_agent(out / relative, template)  # noqa: E731
     selection = measure_selection(select_checkpoints(rows), load, PointMassEnv(), config, log=quiet)
