@@ -15,7 +15,7 @@ Three losses (``runs.bc.loss``), all on the same actor outputs (mean, log-std):
   error, the experts' warm-start fit of the mean without its spread term.
 
 These learners act with the mean, tanh(mean), whichever loss fit it.  Why three:
-``docs/diagnosis.md``, section 6.
+``docs/diagnosis.md``, sections 6 and 7.
 """
 
 from __future__ import annotations
