@@ -4,6 +4,7 @@ the collector's table, robosuite's device drivers failing clearly, the CLI and t
 import shutil
 import subprocess
 import sys
+import threading
 import types
 from pathlib import Path
 
@@ -333,6 +334,92 @@ def test_ctrl_c_keeps_the_finished_episodes():
     assert sorted(session(4, interrupt_in_episode(2))["episode"].unique()) == [0, 1]
     with pytest.raises(KeyboardInterrupt):  # nothing finished: nothing to keep
         session(2, interrupt_in_episode(0))
+
+
+# -- a driver whose reader thread dies -----------------------------------------------------------
+
+
+class ThreadedDevice(ScriptedDevice):
+    """A scripted device read by a thread, like robosuite's (``listener``: pynput's Listener on the Keyboard)."""
+
+    def __init__(self, states, fail_at_start=False):
+        super().__init__(states)
+        self.stop = threading.Event()
+        self.listener = threading.Thread(target=lambda: None if fail_at_start else self.stop.wait(), daemon=True)
+        self.listener.start()
+
+
+def test_a_driver_whose_listener_dies_at_start_is_refused_with_the_display_named(monkeypatch):
+    from steerbench.humans.devices import wait_until_listening
+
+    monkeypatch.setenv("DISPLAY", ":97")
+    device = ThreadedDevice([], fail_at_start=True)
+    device.listener.join()
+    with pytest.raises(DeviceUnavailableError, match="stopped reading the device.*DISPLAY=':97'"):
+        wait_until_listening("keyboard", device)
+    alive = ThreadedDevice([])
+    wait_until_listening("keyboard", alive)  # a plain thread (the SpaceMouse's) counts as listening while alive
+    alive.stop.set()
+
+
+def test_a_listener_that_never_gets_ready_times_out():
+    from steerbench.humans.devices import wait_until_listening
+
+    device = ThreadedDevice([])
+    device.listener._ready = False  # pynput's flag: its X connections are not open yet
+    with pytest.raises(DeviceUnavailableError, match="did not start listening within 0.05 s"):
+        wait_until_listening("keyboard", device, timeout_s=0.05)
+    device.stop.set()
+
+
+def test_a_device_lost_mid_session_stops_the_session_and_keeps_the_finished_episodes():
+    from steerbench.humans.collect import SessionStopped
+
+    device = ThreadedDevice([])
+    supervisor = DeviceSupervisor(device, to_env_action=lambda action: action[:1])
+
+    def unplug_in_episode(number):
+        def hook(episode, t, step):
+            if episode == number and t == 2:
+                device.stop.set()
+                device.listener.join()
+        return hook
+
+    def session(hook):
+        return collect_interventions(PointMassEnv(5), lambda obs: np.zeros(1, np.float32), supervisor,
+                                     episodes=4, seed=0, task="lift", participant="P1", on_step=hook)
+
+    with pytest.raises(SessionStopped, match="episode 3 was cut short, the 2 finished episode") as stopped:
+        session(unplug_in_episode(2))
+    assert sorted(stopped.value.table["episode"].unique()) == [0, 1]
+    assert set(stopped.value.table["source"]) == {"collected"}
+    with pytest.raises(DeviceUnavailableError, match="stopped reading the device") as lost:  # nothing to keep
+        session(None)
+    assert not isinstance(lost.value, SessionStopped)
+
+
+def test_the_cli_writes_the_finished_episodes_when_the_device_stops(tmp_path, monkeypatch, capsys):
+    import steerbench.humans.collect as collect
+    import steerbench.humans.devices as devices
+    from steerbench.cli import main
+
+    device = ThreadedDevice([])
+    monkeypatch.setattr(devices, "open_device", lambda kind, env: device)
+
+    def pace(hz):
+        def hook(episode, t, step):
+            if episode == 1 and t == 3:
+                device.stop.set()
+                device.listener.join()
+        return hook
+
+    monkeypatch.setattr(collect, "real_time", pace)
+    out = tmp_path / "P1.parquet"
+    code = main(["collect-interventions", "--task", "lift", "--expert-dir", str(ROOT / "experts/lite/lift"),
+                 "--participant", "P1", "--episodes", "3", "--fixed-init", "--out", str(out)])
+    assert code == 2
+    assert "episode 2 was cut short" in capsys.readouterr().err
+    assert sorted(read_interventions(out)["episode"].unique()) == [0]
 
 
 def test_study_actions_are_padded_for_each_action_mode():

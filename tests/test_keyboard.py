@@ -9,6 +9,7 @@ scripted device.  Skipped, with the reason, where Xvfb or xdotool is missing
 from __future__ import annotations
 
 import os
+import select
 import shutil
 import subprocess
 import sys
@@ -27,17 +28,32 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture
 def display():
+    """A fresh Xvfb display: it picks a free number itself and writes it once it accepts connections."""
     if not (shutil.which("Xvfb") and shutil.which("xdotool")):
         pytest.skip("needs Xvfb and xdotool (Debian: apt-get install xvfb xdotool)")
-    number = f":{90 + os.getpid() % 9}"
-    server = subprocess.Popen(["Xvfb", number, "-screen", "0", "640x480x24"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
-    time.sleep(1.5)
-    if server.poll() is not None:
-        pytest.skip(f"Xvfb could not start a display {number}")
-    yield number
+    read_end, write_end = os.pipe()
+    # -noreset: by default an X server resets when its last client leaves, and a connection opened during the
+    # reset is dropped; each xdotool call below is a client that comes and goes while the collector connects.
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-noreset", "-nolisten", "tcp",
+                               "-screen", "0", "640x480x24"], pass_fds=(write_end,),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write_end)
+    written, deadline = b"", time.monotonic() + 30
+    # Xvfb writes the number and its newline separately, and dies if the pipe closes in between: read to the
+    # newline, and keep the pipe open while it runs.
+    while not written.endswith(b"\n") and select.select([read_end], [], [], max(0.0, deadline - time.monotonic()))[0]:
+        chunk = os.read(read_end, 16)
+        if not chunk:
+            break
+        written += chunk
+    if not written.endswith(b"\n"):
+        server.kill()
+        os.close(read_end)
+        pytest.skip(f"Xvfb did not open a display within 30 s (it wrote {written!r})")
+    yield f":{written.decode().strip()}"
     server.terminate()
     server.wait(timeout=10)
+    os.close(read_end)
 
 
 def test_a_person_at_the_keyboard_takes_over_and_hands_back(display, tmp_path):

@@ -154,7 +154,7 @@ def cmd_collect_interventions(args: argparse.Namespace) -> int:
     """A person supervises one stage of an expert live (keyboard or SpaceMouse); every step is logged."""
     from .data.interventions import write_interventions
     from .envs.tasks import ManipulationEnv
-    from .humans.collect import collect_interventions, policy_from_expert, real_time
+    from .humans.collect import SessionStopped, collect_interventions, policy_from_expert, real_time
     from .humans.devices import DeviceSupervisor, DeviceUnavailableError, open_device
 
     policy = policy_from_expert(args.expert_dir, args.stage)
@@ -174,8 +174,18 @@ def cmd_collect_interventions(args: argparse.Namespace) -> int:
     supervisor = DeviceSupervisor(device, env_config.action_mode, release_steps=args.release_steps)
     print(f"[collect {args.task} {args.participant}] supervising stage {args.stage} (step {policy.step}): hold input "
           f"on the {args.device} to take over; let go for {args.release_steps} steps to hand back", flush=True)
-    table = collect_interventions(env, policy, supervisor, args.episodes, args.seed, args.task, args.participant,
-                                  learner_step=policy.step, on_step=real_time(env_config.control_freq))
+    try:
+        table = collect_interventions(env, policy, supervisor, args.episodes, args.seed, args.task,
+                                      args.participant, learner_step=policy.step,
+                                      on_step=real_time(env_config.control_freq))
+    except SessionStopped as stopped:
+        write_interventions(stopped.table, args.out)
+        print(f"steerbench collect-interventions: {stopped}\nwrote {args.out}: "
+              f"{stopped.table['episode'].nunique()} episodes, {len(stopped.table)} steps", file=sys.stderr)
+        return 2
+    except DeviceUnavailableError as error:
+        print(f"steerbench collect-interventions: {error}", file=sys.stderr)
+        return 2
     write_interventions(table, args.out)
     print(f"wrote {args.out}: {table['episode'].nunique()} episodes, {len(table)} steps", flush=True)
     return 0

@@ -25,9 +25,18 @@ import numpy as np
 import pandas as pd
 
 from ..data.interventions import validate_interventions
+from .devices import DeviceUnavailableError
 from .episodes import supervised_episode
 from ..runs.mixture import MixedStep, RolloutMixture, Supervisor
 from ..errors import InputError
+
+class SessionStopped(DeviceUnavailableError):
+    """The device stopped mid-session; ``table`` holds the episodes finished before it did, to be written."""
+
+    def __init__(self, message: str, table: pd.DataFrame):
+        super().__init__(message)
+        self.table = table
+
 
 Policy = Callable[[np.ndarray], np.ndarray]
 StepHook = Callable[[int, int, MixedStep], None]  # (episode, t, routed step), after env.step
@@ -52,7 +61,9 @@ def collect_interventions(
     environment step (the CLI paces the loop to real time there).  One progress
     line per episode is printed.  Ctrl+C (KeyboardInterrupt) ends the session
     early and keeps the episodes already finished; with none finished it is
-    raised again.
+    raised again.  A device that stops mid-session raises
+    :class:`SessionStopped`, which carries the finished episodes (with none
+    finished, the device's :class:`DeviceUnavailableError` itself).
     """
     if episodes < 1:
         raise InputError(f"episodes: expected a positive count, got {episodes}")
@@ -68,6 +79,12 @@ def collect_interventions(
                 raise
             print(f"[collect {task} {participant}] interrupted: keeping the {episode} finished episode(s)", flush=True)
             break
+        except DeviceUnavailableError as error:
+            if not rows:
+                raise
+            kept = validate_interventions(pd.DataFrame(rows), f"collected {task}/{participant}")
+            raise SessionStopped(f"{error}; episode {episode + 1} was cut short, the {episode} finished "
+                                 "episode(s) are kept", kept) from error
     return validate_interventions(pd.DataFrame(rows), f"collected {task}/{participant}")
 
 

@@ -40,6 +40,8 @@ from __future__ import annotations
 import contextlib
 import importlib
 import io
+import os
+import time
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -54,6 +56,7 @@ RELEASE_STEPS = 20  # 1 s at 20 Hz: longer than X's default key-repeat delay (66
 DEAD_ZONE = 0.05  # translation (in action units, after the gain) below which the device counts as untouched
 # robosuite's own scaling of dpos into [-1, 1] (its devices' _postprocess_device_outputs).
 ROBOSUITE_POS_GAINS = {"Keyboard": 75.0, "SpaceMouse": 125.0}
+LISTENER_START_TIMEOUT_S = 10.0  # pynput opens two X connections before it listens: well under a second on a desktop
 
 
 def no_input_state(grasp: bool = False) -> dict[str, Any]:
@@ -145,6 +148,10 @@ class DeviceSupervisor:
         return self._in_control
 
     def decide(self, observation: np.ndarray, policy_action: np.ndarray) -> Decision:
+        # A driver whose reader thread has died reports "no input" for ever: the person's takeovers would be
+        # silently missing from the data, so stop instead.
+        if not device_listening(self.device):
+            raise DeviceUnavailableError(listener_stopped_message(type(self.device).__name__))
         state = self.device.get_controller_state()
         translation = np.clip(np.asarray(state["dpos"], dtype=np.float64)[:3] * self.pos_gain, -1.0, 1.0)
         grasp = bool(state["grasp"])
@@ -215,13 +222,53 @@ def device_error_message(kind: str, error: BaseException) -> str:
     return f"robosuite's {kind} driver failed to start: {type(error).__name__}: {text}"
 
 
+def listener_thread(device):
+    """The thread in which robosuite's driver reads ``device`` (Keyboard: pynput's listener; SpaceMouse: its
+    reader), or None for a device without one (:class:`ScriptedDevice`)."""
+    return getattr(device, "listener", None) or getattr(device, "thread", None)
+
+
+def device_listening(device) -> bool:
+    """False once the driver's reader thread has ended (lost X connection, unplugged SpaceMouse)."""
+    thread = listener_thread(device)
+    return thread is None or thread.is_alive()
+
+
+def listener_stopped_message(kind: str) -> str:
+    return (f"robosuite's {kind} driver stopped reading the device: its reader thread ended (the traceback above "
+            f"says why; for the keyboard, pynput lost its connection to the X display "
+            f"DISPLAY={os.environ.get('DISPLAY', '')!r}, for the SpaceMouse, it could no longer be read)")
+
+
+def wait_until_listening(kind: str, device, timeout_s: float = LISTENER_START_TIMEOUT_S) -> None:
+    """Return once the driver reads the device; raise :class:`DeviceUnavailableError` if its thread died.
+
+    robosuite starts the reader thread and returns at once; if pynput then cannot
+    open its X connections the thread prints a traceback and ends, and the
+    driver would report "no input" for the whole session.
+    """
+    thread = listener_thread(device)
+    if thread is None:
+        return
+    deadline = time.monotonic() + timeout_s
+    # pynput sets _ready (what its own Listener.wait() waits on) once its X connections are open; the
+    # SpaceMouse's plain thread has no such flag and reads from its first step.
+    while thread.is_alive() and not getattr(thread, "_ready", True):
+        if time.monotonic() > deadline:
+            raise DeviceUnavailableError(f"robosuite's {kind} driver did not start listening within {timeout_s:g} s")
+        time.sleep(0.01)
+    if not thread.is_alive():
+        raise DeviceUnavailableError(listener_stopped_message(kind))
+
+
 def open_device(kind: str, env, pos_sensitivity: float = 1.0, rot_sensitivity: float = 1.0):
-    """robosuite's ``Keyboard`` or ``SpaceMouse`` for ``env``, started (``start_control()``).
+    """robosuite's ``Keyboard`` or ``SpaceMouse`` for ``env``, started (``start_control()``) and listening.
 
     ``env`` is a :class:`~steerbench.envs.tasks.ManipulationEnv` or the bare
     robosuite environment.  Raises :class:`DeviceUnavailableError` naming the
     missing package (``pip install pynput`` / ``pip install hidapi``) or the
-    missing display when the driver cannot start.
+    missing display when the driver cannot start, and when its reader thread
+    dies right after starting.
     """
     if kind not in DEVICE_MODULES:
         raise InputError(f"device: expected one of {sorted(DEVICE_MODULES)}, got {kind!r}")
@@ -235,4 +282,5 @@ def open_device(kind: str, env, pos_sensitivity: float = 1.0, rot_sensitivity: f
         device.start_control()
     except (ImportError, OSError) as error:
         raise DeviceUnavailableError(device_error_message(kind, error)) from error
+    wait_until_listening(kind, device)
     return device
