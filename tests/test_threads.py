@@ -69,6 +69,18 @@ def test_with_every_core_claimed_a_job_shares_the_least_busy(two_cores, tmp_path
     assert threads.pin_threads(1, lock_dir=tmp_path) == [every[-1]]
 
 
+
+def test_jobs_sharing_at_the_same_moment_spread_over_the_cores(two_cores, tmp_path, restore_affinity, monkeypatch):
+    every = sorted(os.sched_getaffinity(0))
+    for core in every:  # another pipeline holds every core (paused, it measures idle)
+        assert threads._claim(tmp_path, core)
+    monkeypatch.setattr(threads, "core_busy", lambda cores, interval=0.2: {c: 0.0 for c in cores})
+    shared = []
+    for _ in range(len(every) + 1):  # one more job than cores: the first core gets a second sharer
+        os.sched_setaffinity(0, set(every))
+        shared += threads.pin_threads(1, lock_dir=tmp_path)
+    assert shared == every + [every[0]]
+
 def test_core_busy_reads_a_share_per_core():
     allowed = sorted(os.sched_getaffinity(0))
     busy = threads.core_busy(allowed, interval=0.05)

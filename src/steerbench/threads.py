@@ -8,8 +8,11 @@ sizes its pool from the process's CPU affinity when the backend starts).  It
 claims that many cores no other steerbench job on this machine has claimed (an
 advisory ``flock`` per core under the system's temporary folder, released when
 the process ends, also when it is killed) and restricts itself to them.  If
-fewer are free, it shares the least busy of the cores it may use (measured
-over a fifth of a second), and says so.  A job that may use no more cores than
+fewer are free, it shares, and says so: the cores with the fewest jobs already
+sharing them (a ``flock`` per sharing slot), the least busy first (measured
+over a fifth of a second), so that jobs that start together while another
+pipeline holds every core (paused, say) spread out instead of piling onto the
+same one.  A job that may use no more cores than
 it asks for (started under ``taskset``, or asking for every core) keeps them
 and claims them too, so that later jobs avoid them.  The BLAS and OpenMP pools
 are sized through their usual variables.
@@ -18,6 +21,7 @@ are sized through their usual variables.
 from __future__ import annotations
 
 import fcntl
+import itertools
 import os
 import tempfile
 import time
@@ -49,18 +53,35 @@ def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
             break
         if _claim(lock_dir, core):
             claimed.append(core)
-    if len(claimed) < threads:  # every core is claimed: share the least busy
-        others = [core for core in allowed if core not in claimed]
-        busy = core_busy(others)
-        claimed += sorted(others, key=lambda core: (busy.get(core, 0.0), core))[: threads - len(claimed)]
-        print(f"[threads] fewer than {threads} free cores; sharing the least busy, {sorted(claimed)}", flush=True)
+    if len(claimed) < threads:  # every core is claimed: share
+        claimed += _share(lock_dir, [core for core in allowed if core not in claimed], threads - len(claimed))
+        print(f"[threads] fewer than {threads} free cores; sharing {sorted(claimed)}, those with the fewest "
+              "jobs already sharing them and the least busy", flush=True)
     os.sched_setaffinity(0, claimed)
     return sorted(claimed)
 
 
-def _claim(lock_dir: Path, core: int) -> bool:
-    """Take ``core``'s advisory lock for as long as this process lives; False if another job holds it."""
-    handle = open(lock_dir / f"core{core}.lock", "w")
+def _share(lock_dir: Path, cores: list[int], count: int) -> list[int]:
+    """``count`` of ``cores`` to share: sharing slot 0 on every core is taken before any slot 1, and so on.
+
+    Taking a slot is one ``flock``, so two jobs that start at the same moment never take the same one.
+    """
+    busy = core_busy(cores)
+    by_load = sorted(cores, key=lambda core: (busy.get(core, 0.0), core))
+    chosen: list[int] = []
+    for slot in itertools.count():
+        for core in by_load:
+            if core not in chosen and _claim(lock_dir, core, f".share{slot}"):
+                chosen.append(core)
+                if len(chosen) == count:
+                    return chosen
+    raise AssertionError("unreachable: itertools.count() does not end")
+
+
+def _claim(lock_dir: Path, core: int, slot: str = "") -> bool:
+    """Take the advisory lock of ``core`` (with ``slot``: of that sharing slot of it) for as long as this
+    process lives; False if another job holds it."""
+    handle = open(lock_dir / f"core{core}{slot}.lock", "w")
     try:
         fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
