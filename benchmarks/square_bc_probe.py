@@ -45,6 +45,8 @@ COLUMNS = ("label", "loss", "task", "n_demos", "demo_transitions", "action_mode"
 
 
 def parse_args(argv=None) -> argparse.Namespace:
+    from steerbench.agents.bc import LOSSES
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--label", required=True, help="names the probe in the CSV")
     parser.add_argument("--task", default="square")
@@ -65,8 +67,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--lr", type=float, default=3e-4)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--loss", default="warm_start", choices=["warm_start", "learner", "learner_squared_error",
-                                                                  "learner_robomimic_gaussian"],
+    parser.add_argument("--loss", default="warm_start",
+                        choices=["warm_start", "learner", *(f"learner_{loss}" for loss in LOSSES if loss != "likelihood")],
                         help="warm_start: the expert trainer's squared error; learner: the BC learners' likelihood; "
                              "learner_<loss>: the BC learners with runs.bc.loss <loss>")
     parser.add_argument("--out", help="CSV to write (default docs/expert_runs/square_bc_<label>.csv)")

@@ -134,3 +134,10 @@ def test_every_runs_target_names_its_runs_and_its_options_are_known():
         if target.reads != "signals":
             assert target.algorithms and (target.human or target.humans), name
             assert all(isinstance(h, str) for h in target.humans), name
+
+
+def test_the_schema_lists_exactly_the_bc_losses_the_learner_implements():
+    from steerbench.agents.bc import LOSSES
+
+    schema_losses = SCHEMA["$defs"]["runs"]["properties"]["bc"]["properties"]["loss"]["enum"]
+    assert schema_losses == list(LOSSES)

@@ -50,7 +50,9 @@ class BCConfig:
             raise ValueError(f"bc.batch_size: expected a positive integer, got {self.batch_size}")
 
 
-LOSSES = ("likelihood", "robomimic_gaussian", "squared_error")
+# The log-density each likelihood loss maximises; squared_error has none: it fits the deterministic action.
+LOG_PROBS = {"likelihood": tanh_gaussian_log_prob, "robomimic_gaussian": bounded_mean_gaussian_log_prob}
+LOSSES = (*LOG_PROBS, "squared_error")
 
 
 class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
@@ -77,10 +79,7 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
             abs_error = jnp.mean(jnp.abs(deterministic - batch["actions"]))
             if self.loss == "squared_error":
                 return weighted_squared_error(deterministic, batch["actions"], weights), abs_error
-            if self.loss == "robomimic_gaussian":
-                log_probs = bounded_mean_gaussian_log_prob(means, log_stds, batch["actions"])
-            else:
-                log_probs = tanh_gaussian_log_prob(means, log_stds, batch["actions"])
+            log_probs = LOG_PROBS[self.loss](means, log_stds, batch["actions"])
             return weighted_nll(log_probs, weights), abs_error
 
         (loss, abs_error), grads = jax.value_and_grad(loss_fn, has_aux=True)(self.actor.params)
