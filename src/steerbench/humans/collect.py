@@ -30,6 +30,7 @@ from .episodes import supervised_episode
 from ..runs.mixture import MixedStep, RolloutMixture, Supervisor
 from ..errors import InputError
 
+
 class SessionStopped(DeviceUnavailableError):
     """The device stopped mid-session; ``table`` holds the episodes finished before it did, to be written."""
 

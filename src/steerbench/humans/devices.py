@@ -235,9 +235,11 @@ def device_listening(device) -> bool:
 
 
 def listener_stopped_message(kind: str) -> str:
-    return (f"robosuite's {kind} driver stopped reading the device: its reader thread ended (the traceback above "
-            f"says why; for the keyboard, pynput lost its connection to the X display "
-            f"DISPLAY={os.environ.get('DISPLAY', '')!r}, for the SpaceMouse, it could no longer be read)")
+    """Why the driver's reader thread of ``kind`` (``keyboard``/``Keyboard``, ``spacemouse``/``SpaceMouse``) ended."""
+    cause = (f"pynput lost its connection to the X display DISPLAY={os.environ.get('DISPLAY', '')!r}"
+             if kind.lower() == "keyboard" else "the SpaceMouse could no longer be read (unplugged?)")
+    return (f"robosuite's {kind.lower()} driver stopped reading the device: its reader thread ended ({cause}; "
+            "the traceback above says more)")
 
 
 def wait_until_listening(kind: str, device, timeout_s: float = LISTENER_START_TIMEOUT_S) -> None:
