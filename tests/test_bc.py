@@ -87,11 +87,38 @@ def test_the_robomimic_gaussian_is_a_normal_on_the_action_around_tanh_of_the_mea
     assert float(bounded_mean_gaussian_log_prob(means, log_stds, actions)[0]) == pytest.approx(expected, rel=1e-5)
 
 
-def test_the_robomimic_gaussian_fits_actions_at_the_bound():
+def test_the_robomimic_gaussian_trains_on_actions_at_the_bound():
     batch = dataset()
     saturated = {**batch, "actions": jnp.sign(batch["actions"])}  # every component at +-1, as scripted demos often are
     agent = BCAgent.create(0, 3, 2, BCConfig(hidden_dims=(32, 32), lr=3e-3, loss="robomimic_gaussian"))
     for _ in range(300):
         agent, info = agent.update(saturated)
-    assert "bc_nll" in info
+    assert "bc_nll" in info and np.isfinite(float(info["bc_nll"]))
     assert float(info["bc_abs_error"]) < 0.1
+
+
+def test_robomimic_gaussian_samples_are_normal_around_tanh_of_the_mean_floored_and_clipped():
+    from steerbench.agents.distributions import sample_bounded_mean_gaussian
+
+    n = 4000
+    means = jnp.tile(jnp.array([[0.2, 5.0]]), (n, 1))
+    log_stds = jnp.tile(jnp.array([[np.log(0.1), -10.0]]), (n, 1))  # the second std under the floor
+    samples = np.asarray(sample_bounded_mean_gaussian(jax.random.PRNGKey(0), means, log_stds))
+    assert samples[:, 0].mean() == pytest.approx(np.tanh(0.2), abs=4 * 0.1 / np.sqrt(n))
+    assert samples[:, 0].std() == pytest.approx(0.1, rel=0.1)
+    # around tanh(5) = 0.99991 with the floor's 0.01: about half the draws pass the bound and are clipped to it
+    assert samples[:, 1].max() == 1.0 and 0.4 < np.mean(samples[:, 1] == 1.0) < 0.6
+    # the spread of min(X, mean) for X ~ N(mean, 0.01): 0.01 sqrt(1/2 - 1/(2 pi))
+    assert samples[:, 1].std() == pytest.approx(0.01 * np.sqrt(0.5 - 1 / (2 * np.pi)), rel=0.15)
+
+
+def test_a_robomimic_gaussian_learner_samples_its_own_distribution():
+    observations = jnp.zeros((2000, 3))
+    robomimic = BCAgent.create(0, 3, 2, BCConfig(hidden_dims=(32, 32), loss="robomimic_gaussian"))
+    samples, moved = robomimic.sample_actions(observations)
+    assert not np.array_equal(np.asarray(moved.rng), np.asarray(robomimic.rng))  # the key advanced
+    samples = np.asarray(samples)
+    # a spread of about 1 at initialisation: clipped draws sit exactly at the bound
+    assert np.abs(samples).max() == 1.0 and np.mean(np.abs(samples) == 1.0) > 0.05
+    squashed, _ = BCAgent.create(0, 3, 2, BCConfig(hidden_dims=(32, 32))).sample_actions(observations)
+    assert np.abs(np.asarray(squashed)).max() < 1.0  # the likelihood learner's tanh(N(.)) stays inside

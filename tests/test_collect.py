@@ -340,13 +340,17 @@ def test_ctrl_c_keeps_the_finished_episodes():
 
 
 class ThreadedDevice(ScriptedDevice):
-    """A scripted device read by a thread, like robosuite's (``listener``: pynput's Listener on the Keyboard)."""
+    """A scripted device read by threads, like robosuite's: the Keyboard's ``listener`` (pynput's), and with
+    ``usb`` the SpaceMouse's ``thread`` (its USB reader) beside its ``listener``."""
 
-    def __init__(self, states, fail_at_start=False):
+    def __init__(self, states, fail_at_start=False, usb=False):
         super().__init__(states)
-        self.stop = threading.Event()
+        self.stop, self.unplug = threading.Event(), threading.Event()
         self.listener = threading.Thread(target=lambda: None if fail_at_start else self.stop.wait(), daemon=True)
         self.listener.start()
+        if usb:
+            self.thread = threading.Thread(target=self.unplug.wait, daemon=True)
+            self.thread.start()
 
 
 def test_a_driver_whose_listener_dies_at_start_is_refused_with_the_display_named(monkeypatch):
@@ -355,11 +359,27 @@ def test_a_driver_whose_listener_dies_at_start_is_refused_with_the_display_named
     monkeypatch.setenv("DISPLAY", ":97")
     device = ThreadedDevice([], fail_at_start=True)
     device.listener.join()
-    with pytest.raises(DeviceUnavailableError, match="stopped reading the device.*DISPLAY=':97'"):
+    with pytest.raises(DeviceUnavailableError, match=r"stopped reading the device.*\(listener\).*DISPLAY=':97'"):
         wait_until_listening("keyboard", device)
     alive = ThreadedDevice([])
-    wait_until_listening("keyboard", alive)  # a plain thread (the SpaceMouse's) counts as listening while alive
+    wait_until_listening("keyboard", alive)  # a plain thread (without pynput's ready flag) listens while alive
     alive.stop.set()
+
+
+def test_a_spacemouse_whose_usb_reader_dies_is_caught_although_its_key_listener_lives():
+    from steerbench.humans.devices import stopped_reader, wait_until_listening
+
+    device = ThreadedDevice([], usb=True)
+    wait_until_listening("spacemouse", device)
+    supervisor = DeviceSupervisor(device, to_env_action=lambda action: action[:1])
+    supervisor.reset(0)
+    supervisor.decide(np.zeros(2, np.float32), np.zeros(1, np.float32))
+    device.unplug.set()
+    device.thread.join()
+    assert stopped_reader(device) == "thread" and device.listener.is_alive()
+    with pytest.raises(DeviceUnavailableError, match=r"reader thread \(thread\) ended.*over USB"):
+        supervisor.decide(np.zeros(2, np.float32), np.zeros(1, np.float32))
+    device.stop.set()
 
 
 def test_a_listener_that_never_gets_ready_times_out():
@@ -367,7 +387,7 @@ def test_a_listener_that_never_gets_ready_times_out():
 
     device = ThreadedDevice([])
     device.listener._ready = False  # pynput's flag: its X connections are not open yet
-    with pytest.raises(DeviceUnavailableError, match="did not start listening within 0.05 s"):
+    with pytest.raises(DeviceUnavailableError, match="did not start listening within 0.05 s .DISPLAY="):
         wait_until_listening("keyboard", device, timeout_s=0.05)
     device.stop.set()
 
@@ -418,8 +438,9 @@ def test_the_cli_writes_the_finished_episodes_when_the_device_stops(tmp_path, mo
     code = main(["collect-interventions", "--task", "lift", "--expert-dir", str(ROOT / "experts/lite/lift"),
                  "--participant", "P1", "--episodes", "3", "--fixed-init", "--out", str(out)])
     assert code == 2
-    assert "episode 2 was cut short" in capsys.readouterr().err
-    assert sorted(read_interventions(out)["episode"].unique()) == [0]
+    kept = tmp_path / "P1.partial.parquet"  # beside --out: Snakemake removes a failed job's outputs
+    assert "episode 2 was cut short" in (err := capsys.readouterr().err) and str(kept) in err
+    assert not out.exists() and sorted(read_interventions(kept)["episode"].unique()) == [0]
 
 
 def test_study_actions_are_padded_for_each_action_mode():

@@ -3,7 +3,8 @@
 Xvfb gives the display and xdotool types into it, so the path a person uses
 (``steerbench collect-interventions --device keyboard``) is tested, not only the
 scripted device.  Skipped, with the reason, where Xvfb or xdotool is missing
-(``.ci/run`` installs both where apt-get is available).
+(``.ci/run`` installs both where apt-get is available); where both are here, a
+display that does not open fails the test.
 """
 
 from __future__ import annotations
@@ -46,10 +47,11 @@ def display():
         if not chunk:
             break
         written += chunk
-    if not written.endswith(b"\n"):
+    if not written.endswith(b"\n"):  # the tools are here, so a display that does not open is a failure
         server.kill()
+        server.wait(timeout=10)
         os.close(read_end)
-        pytest.skip(f"Xvfb did not open a display within 30 s (it wrote {written!r})")
+        pytest.fail(f"Xvfb did not open a display within 30 s (it wrote {written!r}, exit code {server.returncode})")
     yield f":{written.decode().strip()}"
     server.terminate()
     server.wait(timeout=10)

@@ -70,7 +70,7 @@ def test_with_every_core_claimed_a_job_shares_the_least_busy(two_cores, tmp_path
 
 
 
-def test_jobs_sharing_at_the_same_moment_spread_over_the_cores(two_cores, tmp_path, restore_affinity, monkeypatch):
+def test_jobs_sharing_one_after_another_spread_over_the_cores(two_cores, tmp_path, restore_affinity, monkeypatch):
     every = sorted(os.sched_getaffinity(0))
     for core in every:  # another pipeline holds every core (paused, it measures idle)
         assert threads._claim(tmp_path, core)
@@ -86,3 +86,19 @@ def test_core_busy_reads_a_share_per_core():
     busy = threads.core_busy(allowed, interval=0.05)
     assert sorted(busy) == (allowed if os.path.exists("/proc/stat") else [])
     assert all(0.0 <= b <= 1.0 for b in busy.values())
+
+
+def test_a_sharer_goes_to_the_core_with_the_fewest_sharers_also_when_slots_have_gaps(
+        two_cores, tmp_path, restore_affinity, monkeypatch):
+    every = sorted(os.sched_getaffinity(0))[:2]
+    for core in every:
+        assert threads._claim(tmp_path, core)
+    first, second = every
+    # the first core's sharers hold slots 1 and 2 (slot 0's job has ended); the second core has one sharer
+    assert threads._claim(tmp_path, first, ".share1") and threads._claim(tmp_path, first, ".share2")
+    assert threads._claim(tmp_path, second, ".share0")
+    (tmp_path / f"core{first}.share0.lock").touch()  # the ended job's lock file stays behind, unlocked
+    monkeypatch.setattr(threads, "core_busy", lambda cores, interval=0.2: {c: 0.0 for c in cores})
+    os.sched_setaffinity(0, set(every))
+    assert threads.pin_threads(1, lock_dir=tmp_path) == [second]
+    assert threads._held_slots(tmp_path, second) == {0, 1} and threads._held_slots(tmp_path, first) == {1, 2}

@@ -150,6 +150,12 @@ def cmd_scripted_eval(args: argparse.Namespace) -> int:
     return 0 if result["success_rate"] >= args.min_success else 1
 
 
+def partial_path(out: str) -> Path:
+    """Where a collection session that stopped early writes its finished episodes: ``<out>.partial.parquet``."""
+    path = Path(out)
+    return path.with_name(f"{path.stem}.partial{path.suffix or '.parquet'}")
+
+
 def cmd_collect_interventions(args: argparse.Namespace) -> int:
     """A person supervises one stage of an expert live (keyboard or SpaceMouse); every step is logged."""
     from .data.interventions import write_interventions
@@ -179,8 +185,10 @@ def cmd_collect_interventions(args: argparse.Namespace) -> int:
                                       args.participant, learner_step=policy.step,
                                       on_step=real_time(env_config.control_freq))
     except SessionStopped as stopped:
-        write_interventions(stopped.table, args.out)
-        print(f"steerbench collect-interventions: {stopped}\nwrote {args.out}: "
+        # Beside --out, not in it: Snakemake removes the outputs of a job that fails, and this one does.
+        kept = partial_path(args.out)
+        write_interventions(stopped.table, kept)
+        print(f"steerbench collect-interventions: {stopped}\nwrote the finished episodes to {kept}: "
               f"{stopped.table['episode'].nunique()} episodes, {len(stopped.table)} steps", file=sys.stderr)
         return 2
     except DeviceUnavailableError as error:

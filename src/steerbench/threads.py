@@ -21,7 +21,6 @@ are sized through their usual variables.
 from __future__ import annotations
 
 import fcntl
-import itertools
 import os
 import tempfile
 import time
@@ -62,20 +61,34 @@ def pin_threads(threads: int, lock_dir: Path = LOCK_DIR) -> list[int]:
 
 
 def _share(lock_dir: Path, cores: list[int], count: int) -> list[int]:
-    """``count`` of ``cores`` to share: sharing slot 0 on every core is taken before any slot 1, and so on.
+    """``count`` of ``cores`` to share: those with the fewest sharing slots held, then the least busy.
 
-    Taking a slot is one ``flock``, so two jobs that start at the same moment never take the same one.
+    A job takes the lowest free slot of the core it picked (one ``flock``); a job that starts at the same
+    moment and picked the same slot fails to take it, counts again and goes elsewhere.
     """
     busy = core_busy(cores)
-    by_load = sorted(cores, key=lambda core: (busy.get(core, 0.0), core))
     chosen: list[int] = []
-    for slot in itertools.count():
-        for core in by_load:
-            if core not in chosen and _claim(lock_dir, core, f".share{slot}"):
-                chosen.append(core)
-                if len(chosen) == count:
-                    return chosen
-    raise AssertionError("unreachable: itertools.count() does not end")
+    while len(chosen) < count:
+        held = {core: _held_slots(lock_dir, core) for core in cores if core not in chosen}
+        core = min(held, key=lambda c: (len(held[c]), busy.get(c, 0.0), c))
+        slot = min(set(range(len(held[core]) + 1)) - held[core])
+        if _claim(lock_dir, core, f".share{slot}"):
+            chosen.append(core)
+    return chosen
+
+
+def _held_slots(lock_dir: Path, core: int) -> set[int]:
+    """The sharing slots of ``core`` that jobs hold now (a slot's lock is tried and released at once)."""
+    held = set()
+    for path in lock_dir.glob(f"core{core}.share*.lock"):
+        with open(path, "a") as handle:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                held.add(int(path.name[len(f"core{core}.share"):-len(".lock")]))
+            else:
+                fcntl.flock(handle, fcntl.LOCK_UN)
+    return held
 
 
 def _claim(lock_dir: Path, core: int, slot: str = "") -> bool:

@@ -28,7 +28,7 @@ import optax
 from flax import struct
 from flax.training.train_state import TrainState
 
-from .distributions import bounded_mean_gaussian_log_prob, tanh_gaussian_log_prob
+from .distributions import bounded_mean_gaussian_log_prob, sample_bounded_mean_gaussian, tanh_gaussian_log_prob
 from .losses import weighted_nll, weighted_squared_error
 from .networks import TanhGaussianActor
 from .policy import TanhGaussianPolicy
@@ -67,6 +67,16 @@ class BCAgent(TanhGaussianPolicy, struct.PyTreeNode):
         params = module.init(init_key, jnp.zeros((1, obs_dim)))["params"]
         actor = TrainState.create(apply_fn=module.apply, params=params, tx=optax.adam(config.lr))
         return cls(actor=actor, rng=rng, loss=config.loss)
+
+    @jax.jit
+    def sample_actions(self, observations):
+        """Stochastic actions from the distribution the loss fits (the squashed Gaussian for ``likelihood`` and
+        ``squared_error``, robomimic's for ``robomimic_gaussian``); the learners themselves act with the mean."""
+        if self.loss != "robomimic_gaussian":
+            return TanhGaussianPolicy.sample_actions(self, observations)
+        rng, key = jax.random.split(self.rng)
+        means, log_stds = self.actor.apply_fn({"params": self.actor.params}, observations)
+        return sample_bounded_mean_gaussian(key, means, log_stds), self.replace(rng=rng)
 
     @jax.jit
     def update(self, batch):

@@ -41,6 +41,17 @@ def bounded_mean_gaussian_log_prob(means, log_stds, actions, min_std: float = RO
     puts the Gaussian on the action itself, so an action at the bound (+-1) costs a finite squared
     distance; the tanh-squashed likelihood (:func:`tanh_gaussian_log_prob`) clips it to 0.999 and pays
     tanh^-1 and the Jacobian's log there instead.  The deterministic action, tanh(mean), is the same.
+
+    The spread's floor is a clamp, as robomimic's is (``torch.clamp(scale, min_std, 7.5)``, so no
+    gradient below it either).  robomimic's spread comes from a softplus scaled to its initial std; ours
+    is the shared actor's exp(log_std), log_std in [-20, 2] (std at most 7.39).
     """
     log_stds = jnp.maximum(log_stds, jnp.log(min_std))
     return jnp.sum(gaussian_log_prob(jnp.clip(actions, -1.0, 1.0), jnp.tanh(means), log_stds), axis=-1)
+
+
+def sample_bounded_mean_gaussian(key, means, log_stds, min_std: float = ROBOMIMIC_MIN_STD):
+    """A sample of N(tanh(mean), max(std, min_std)), the distribution above, clipped to the action bounds
+    (where the environment would clip it)."""
+    stds = jnp.maximum(jnp.exp(log_stds), min_std)
+    return jnp.clip(jnp.tanh(means) + stds * jax.random.normal(key, means.shape), -1.0, 1.0)

@@ -148,10 +148,11 @@ class DeviceSupervisor:
         return self._in_control
 
     def decide(self, observation: np.ndarray, policy_action: np.ndarray) -> Decision:
-        # A driver whose reader thread has died reports "no input" for ever: the person's takeovers would be
-        # silently missing from the data, so stop instead.
-        if not device_listening(self.device):
-            raise DeviceUnavailableError(listener_stopped_message(type(self.device).__name__))
+        # A driver whose reader thread has died reports no input (the keyboard) or its last input (the
+        # SpaceMouse) for ever: the data would misrecord the person from then on, so stop instead.
+        reader = stopped_reader(self.device)
+        if reader is not None:
+            raise DeviceUnavailableError(reader_stopped_message(type(self.device).__name__, reader))
         state = self.device.get_controller_state()
         translation = np.clip(np.asarray(state["dpos"], dtype=np.float64)[:3] * self.pos_gain, -1.0, 1.0)
         grasp = bool(state["grasp"])
@@ -222,45 +223,44 @@ def device_error_message(kind: str, error: BaseException) -> str:
     return f"robosuite's {kind} driver failed to start: {type(error).__name__}: {text}"
 
 
-def listener_thread(device):
-    """The thread in which robosuite's driver reads ``device`` (Keyboard: pynput's listener; SpaceMouse: its
-    reader), or None for a device without one (:class:`ScriptedDevice`)."""
-    return getattr(device, "listener", None) or getattr(device, "thread", None)
+def reader_threads(device) -> dict[str, Any]:
+    """The threads in which robosuite's driver reads ``device``, by attribute: the Keyboard's ``listener``
+    (pynput's); the SpaceMouse's ``thread`` (its USB reader) and ``listener`` (pynput's, for its extra keys);
+    none for a device without them (:class:`ScriptedDevice`)."""
+    return {name: getattr(device, name) for name in ("thread", "listener") if getattr(device, name, None) is not None}
 
 
-def device_listening(device) -> bool:
-    """False once the driver's reader thread has ended (lost X connection, unplugged SpaceMouse)."""
-    thread = listener_thread(device)
-    return thread is None or thread.is_alive()
+def stopped_reader(device) -> str | None:
+    """The attribute of a reader thread of ``device`` that has ended (lost X connection, unplugged SpaceMouse)."""
+    return next((name for name, thread in reader_threads(device).items() if not thread.is_alive()), None)
 
 
-def listener_stopped_message(kind: str) -> str:
-    """Why the driver's reader thread of ``kind`` (``keyboard``/``Keyboard``, ``spacemouse``/``SpaceMouse``) ended."""
+def reader_stopped_message(kind: str, reader: str) -> str:
+    """Why ``reader`` of the ``kind`` driver (``keyboard``/``Keyboard``, ``spacemouse``/``SpaceMouse``) ended."""
     cause = (f"pynput lost its connection to the X display DISPLAY={os.environ.get('DISPLAY', '')!r}"
-             if kind.lower() == "keyboard" else "the SpaceMouse could no longer be read (unplugged?)")
-    return (f"robosuite's {kind.lower()} driver stopped reading the device: its reader thread ended ({cause}; "
-            "the traceback above says more)")
+             if reader == "listener" else "the SpaceMouse could no longer be read over USB (unplugged?)")
+    return (f"robosuite's {kind.lower()} driver stopped reading the device: its reader thread ({reader}) ended "
+            f"({cause}; the traceback above says more)")
 
 
 def wait_until_listening(kind: str, device, timeout_s: float = LISTENER_START_TIMEOUT_S) -> None:
-    """Return once the driver reads the device; raise :class:`DeviceUnavailableError` if its thread died.
+    """Return once the driver reads the device; raise :class:`DeviceUnavailableError` if a reader thread died.
 
-    robosuite starts the reader thread and returns at once; if pynput then cannot
-    open its X connections the thread prints a traceback and ends, and the
-    driver would report "no input" for the whole session.
+    robosuite starts its reader threads and returns at once; if pynput then
+    cannot open its X connections its thread prints a traceback and ends, and
+    the driver would report "no input" for the whole session.
     """
-    thread = listener_thread(device)
-    if thread is None:
-        return
     deadline = time.monotonic() + timeout_s
-    # pynput sets _ready (what its own Listener.wait() waits on) once its X connections are open; the
-    # SpaceMouse's plain thread has no such flag and reads from its first step.
-    while thread.is_alive() and not getattr(thread, "_ready", True):
+    # pynput sets _ready (what its own Listener.wait() waits on, which would wait for ever on a dead thread)
+    # once its X connections are open; the SpaceMouse's USB reader is a plain thread, reading from its start.
+    while any(thread.is_alive() and not getattr(thread, "_ready", True) for thread in reader_threads(device).values()):
         if time.monotonic() > deadline:
-            raise DeviceUnavailableError(f"robosuite's {kind} driver did not start listening within {timeout_s:g} s")
+            raise DeviceUnavailableError(f"robosuite's {kind} driver did not start listening within {timeout_s:g} s "
+                                         f"(DISPLAY={os.environ.get('DISPLAY', '')!r})")
         time.sleep(0.01)
-    if not thread.is_alive():
-        raise DeviceUnavailableError(listener_stopped_message(kind))
+    reader = stopped_reader(device)
+    if reader is not None:
+        raise DeviceUnavailableError(reader_stopped_message(kind, reader))
 
 
 def open_device(kind: str, env, pos_sensitivity: float = 1.0, rot_sensitivity: float = 1.0):
