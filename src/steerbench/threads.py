@@ -78,30 +78,36 @@ def _share(lock_dir: Path, cores: list[int], count: int) -> list[int]:
 
 
 def _held_slots(lock_dir: Path, core: int) -> set[int]:
-    """The sharing slots of ``core`` that jobs hold now (a slot's lock is tried and released at once)."""
+    """The sharing slots of ``core`` that jobs hold now (a free slot's lock is taken and dropped at once)."""
     held = set()
     for path in lock_dir.glob(f"core{core}.share*.lock"):
-        with open(path, "a") as handle:
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                held.add(int(path.name[len(f"core{core}.share"):-len(".lock")]))
-            else:
-                fcntl.flock(handle, fcntl.LOCK_UN)
+        handle = _try_lock(path)
+        if handle is None:
+            held.add(int(path.name[len(f"core{core}.share"):-len(".lock")]))
+        else:
+            handle.close()  # closing the file releases its flock
     return held
 
 
 def _claim(lock_dir: Path, core: int, slot: str = "") -> bool:
     """Take the advisory lock of ``core`` (with ``slot``: of that sharing slot of it) for as long as this
     process lives; False if another job holds it."""
-    handle = open(lock_dir / f"core{core}{slot}.lock", "w")
+    handle = _try_lock(lock_dir / f"core{core}{slot}.lock")
+    if handle is None:
+        return False
+    _held.append(handle)
+    return True
+
+
+def _try_lock(path: Path):
+    """The open file at ``path`` with its exclusive ``flock`` taken, or None if another open file holds it."""
+    handle = open(path, "a")
     try:
         fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
         handle.close()
-        return False
-    _held.append(handle)
-    return True
+        return None
+    return handle
 
 
 def core_busy(cores: list[int], interval: float = 0.2) -> dict[int, float]:
