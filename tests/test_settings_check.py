@@ -26,6 +26,21 @@ def test_a_bad_value_deep_in_an_algorithm_block_is_named_before_any_job():
         check_every_job(resolve_scale(bad, "lite"), "config (scale lite)")
 
 
+def test_a_per_task_setting_without_an_entry_for_a_grid_task_is_named_not_read_as_none():
+    from steerbench.config import algorithm_block_for_task
+
+    bad = deep_merge(CONFIG, {"algorithms": {"sirius": {"memory_size": {"lift": 5000, "can": 8000}}}})
+    resolved = resolve_scale(bad, "lite")
+    assert algorithm_block_for_task(resolved, "sirius", "can")["memory_size"] == 8000
+    with pytest.raises(ConfigError, match=r"algorithms\.sirius\.memory_size: given per task, as \['can', 'lift'\], "
+                                          r"but has no entry for task 'square'") as raised:
+        check_every_job(resolved, "config (scale lite)")
+    assert "[algorithms, run square/sirius]" in str(raised.value)
+    resolved["runs"]["total_steps"] = {"lift": 20000, "can": 30000}
+    with pytest.raises(ConfigError, match=r"runs\.total_steps: given per task, .* no entry for task 'square'"):
+        check_every_job(resolved, "config (scale lite)")
+
+
 def test_every_bad_setting_is_listed_at_once():
     bad = deep_merge(CONFIG, {"algorithms": {"steer": {"decay": 2.0}}, "runs": {"rate_window": 0},
                               "humans": {"fit": {"segment_quantile": "most"}}})

@@ -20,6 +20,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import re
 import types
 import typing
 from pathlib import Path
@@ -33,6 +34,19 @@ from .errors import InputError
 
 class ConfigError(InputError):
     """A configuration value that is missing, unknown or of the wrong type."""
+
+
+# A task, algorithm or human model name as config.schema.yaml allows it: the Snakefile's wildcards, the
+# plots' run paths (plots/run_curves.RUN_NAME) and the registries (checked when a name is registered) use it.
+NAME = "[a-z][a-z0-9_]*"
+
+
+def registry_name(kind: str, name: str) -> str:
+    """``name`` if it may name a ``kind`` in config.yaml and in a run's path, else a ValueError saying why."""
+    if not (isinstance(name, str) and re.fullmatch(NAME, name)):
+        raise ValueError(f"{kind} name {name!r}: expected lower-case letters, digits and underscores, starting "
+                         f"with a letter ({NAME}): config.yaml's schema and the rules' run paths allow no other")
+    return name
 
 
 def _check_type(value: Any, annotation: Any, where: str) -> Any:
@@ -96,15 +110,24 @@ def dataclass_from_mapping(cls: type, mapping: Any, where: str) -> Any:
     try:
         return cls(**values)
     except (ValueError, TypeError) as error:
-        # The dataclasses name their own block ("sac.num_min_qs: ..."); put the
-        # path above it in front ("experts.sac.num_min_qs: ...").
-        message = str(error)
-        block = where.rsplit(".", 1)[-1]
-        if message.startswith(block + "."):
-            message = where[: len(where) - len(block)] + message
-        elif not message.startswith(where):
-            message = f"{where}: {message}"
-        raise ConfigError(message) from None
+        raise ConfigError(_located(str(error), where, _field_names(cls))) from None
+
+
+def _located(message: str, where: str, fields: set[str]) -> str:
+    """A dataclass's own check message put at the setting's path in the config.
+
+    A config's checks name the field they refuse, after whatever block name
+    its author gave it ("sac.num_min_qs: ...", "decay: ..."); the same class
+    may sit at several paths (SAC's block under ``experts`` and ``runs``, one
+    config shared by ``steer`` and ``steer_no_decay``), so the name in front
+    is replaced by the path it was read from ("experts.sac.num_min_qs: ...").
+    """
+    head, sep, rest = message.partition(": ")
+    segments = head.split(".") if sep and " " not in head else []
+    for i, segment in enumerate(segments):
+        if segment in fields:  # the path from the first field on: "fit.grids.stagnation" -> "grids.stagnation"
+            return f"{where}.{'.'.join(segments[i:])}: {rest}"
+    return message if message.startswith(where) else f"{where}: {message}"
 
 
 def dataclasses_from_mapping(classes: tuple[type, ...], mapping: Any, where: str) -> tuple:
@@ -137,16 +160,22 @@ def resolve_scale(config: dict, scale: str | None = None) -> dict:
     return resolved
 
 
-def per_task(value: Any, task: str) -> Any:
-    """``value`` itself, or its entry for ``task`` when it is given per task (a mapping)."""
-    return value.get(task) if isinstance(value, dict) else value
+def per_task(value: Any, task: str, where: str) -> Any:
+    """``value`` itself, or its entry for ``task`` when it is given per task (a mapping); a mapping without
+    ``task`` is refused (read as None it would silently drop the setting, a memory limit becoming no limit)."""
+    if not isinstance(value, dict):
+        return value
+    if task not in value:
+        raise ConfigError(f"{where}: given per task, as {sorted(value)}, but has no entry for task {task!r}; "
+                          f"expected one value or one per task")
+    return value[task]
 
 
 def env_block_for_task(resolved: dict, task: str) -> dict:
     """The ``env:`` block with the per-task horizon, action mode and placement picked out (mirrored in common.smk)."""
     env = dict(resolved["env"])
     horizons = env.pop("horizon", {}) or {}
-    env["action_mode"] = per_task(env.get("action_mode", "osc_pose"), task)
+    env["action_mode"] = per_task(env.get("action_mode", "osc_pose"), task, "env.action_mode")
     placements = env.pop("placement", None) or {}  # always per task: a placement is itself a mapping
     if placements.get(task) is not None:
         env["placement"] = placements[task]
@@ -159,7 +188,7 @@ def demo_block_for_task(resolved: dict, task: str) -> dict:
     demos = dict(resolved["demos"])
     overrides = (demos.pop("by_task", None) or {}).get(task) or {}
     demos = deep_merge(demos, overrides)
-    demos["n_episodes"] = per_task(demos.get("n_episodes", 25), task)
+    demos["n_episodes"] = per_task(demos.get("n_episodes", 25), task, "demos.n_episodes")
     files = demos.pop("files", {}) or {}
     demos["file"] = files.get(task)
     demos["source"] = "file" if demos["file"] else "scripted"
@@ -181,8 +210,8 @@ def run_block_for_task(resolved: dict, task: str) -> dict:
     """The ``runs:`` block for one run on ``task``: its step budget and evaluation spacing picked out,
     the grid keys dropped."""
     runs = {k: v for k, v in resolved["runs"].items() if k not in RUN_GRID_KEYS}
-    runs["total_steps"] = per_task(runs["total_steps"], task)
-    runs["eval_every"] = per_task(runs["eval_every"], task)
+    runs["total_steps"] = per_task(runs["total_steps"], task, "runs.total_steps")
+    runs["eval_every"] = per_task(runs["eval_every"], task, "runs.eval_every")
     return runs
 
 
@@ -190,7 +219,7 @@ def algorithm_block_for_task(resolved: dict, algorithm: str, task: str) -> dict:
     """``algorithms.<algorithm>`` with every per-task value (a mapping such as ``{lift: 5e-4, can: 1e-4}``)
     picked out for ``task``."""
     block = (resolved.get("algorithms") or {}).get(algorithm) or {}
-    return {key: per_task(value, task) for key, value in block.items()}
+    return {key: per_task(value, task, f"algorithms.{algorithm}.{key}") for key, value in block.items()}
 
 
 def run_settings_for(resolved: dict, task: str, algorithm: str) -> dict:

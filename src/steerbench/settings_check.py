@@ -173,11 +173,10 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
             jobs_of.setdefault(message, []).append(job)
 
     for task in resolved["tasks"]:
-        env = env_block_for_task(resolved, task)
         attempt(f"demos {task}", lambda: demo_job_from_settings(
-            {"env": env, "demos": demo_block_for_task(resolved, task)}))
+            {"env": env_block_for_task(resolved, task), "demos": demo_block_for_task(resolved, task)}))
         attempt(f"expert {task}", lambda: expert_job_from_settings(
-            {"env": env, "experts": expert_block_for_task(resolved, task)}))
+            {"env": env_block_for_task(resolved, task), "experts": expert_block_for_task(resolved, task)}))
     attempt("algorithms", lambda: _check_algorithm_blocks(resolved))
     humans = resolved.get("humans", {})
     human_config = []
@@ -192,8 +191,9 @@ def check_every_job(resolved: dict, where: str = "config") -> None:
     for run in runs:
         first_human.setdefault((run["task"], run["algorithm"]), run["human"])
     for (task, algorithm), human in first_human.items():
-        settings = run_settings_for(resolved, task, algorithm)
-        for message in _run_parts(settings, task, algorithm, None)[1]:
+        settings = []
+        attempt(f"run {task}/{algorithm}", lambda: settings.append(run_settings_for(resolved, task, algorithm)))
+        for message in _run_parts(settings[0], task, algorithm, None)[1] if settings else ():
             jobs_of.setdefault(message, []).append(f"run {task}/{algorithm}")
     for human in dict.fromkeys(run["human"] for run in runs):
         attempt("runs.grid", lambda: _check_human(human, in_grid=True))
