@@ -20,7 +20,7 @@ report: "workflow/report/workflow.rst"
 
 wildcard_constraints:
     task="|".join(ALL_TASKS),
-    algorithm=NAME,  # the names config.schema.yaml allows (plots/registry.py)
+    algorithm=NAME,  # the names config.schema.yaml allows (steerbench/config.py)
     human=f"(?!person(?![a-z0-9_])){NAME}",  # not `person`: a real person's runs are made live, never by a rule
     seed=r"\d+",
 

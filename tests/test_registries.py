@@ -104,7 +104,34 @@ def test_an_algorithm_class_without_the_config_its_family_reads_is_refused_when_
 
     with pytest.raises(TypeError, match=r"ThinConfig lacks field\(s\) \['updates_per_step'\], which every BCLearner"):
         register("thin")(Thin)
-    assert "no_config" not in ALGORITHMS and "thin" not in ALGORITHMS
+
+    class ThinAndPicky(Thin):  # a subclass's own list adds to its family's, never replaces it
+        required_config = ("with_demos",)
+
+    with pytest.raises(TypeError, match=r"ThinConfig lacks field\(s\) \['updates_per_step'\], which every BCLearner"):
+        register("thin_and_picky")(ThinAndPicky)
+
+    @dataclass(frozen=True)
+    class NoRouting(ThinConfig):
+        updates_per_step: int = 1
+
+    class HILWithoutItsSwitches(HIL):
+        Config = NoRouting
+
+    with pytest.raises(TypeError, match=r"NoRouting lacks field\(s\) \['interventions_to_offline', "
+                                        r"'human_transitions_to_replay'\], which every HIL reads"):
+        register("hil_without_its_switches")(HILWithoutItsSwitches)
+    assert not {"no_config", "thin", "thin_and_picky", "hil_without_its_switches"} & set(ALGORITHMS)
+
+
+@pytest.mark.parametrize("name", ["MyAlgo", "my-algo", "2step", ""])
+def test_a_name_that_config_yaml_and_the_run_paths_cannot_hold_is_refused_when_registered(name):
+    with pytest.raises(ValueError, match=rf"^algorithm name {name!r}: expected lower-case letters, digits and "
+                                         r"underscores, starting with a letter"):
+        register(name)
+    with pytest.raises(ValueError, match=rf"^gate name {name!r}: expected lower-case"):
+        register_gate(name)
+    assert name not in ALGORITHMS and name not in GATES
 
 
 def test_an_unregistered_name_or_a_bad_block_stops_the_dag_by_name():

@@ -182,9 +182,9 @@ def expert_dir_of(wildcards, input):
 
 # -- runs: algorithm x human model x task x seed ---------------------------------------
 
-from steerbench.config import run_grid, run_settings_for
+from steerbench.config import NAME, run_grid, run_settings_for  # NAME: a task, algorithm or human model name
 from steerbench.runs.mixture import PERSON  # a real person live in a run: never in the grid
-from steerbench.plots.registry import FIGURES, NAME, TABLES, TARGETS, runs_text  # the one list of figures and tables
+from steerbench.plots.registry import FIGURES, TABLES, TARGETS, runs_text  # the one list of figures and tables
 
 RUNS = run_grid(CFG)
 

@@ -23,9 +23,11 @@ tanh-Gaussian actor on a growing labelled dataset; HG-DAgger is one.
 
 Adding an algorithm is one module in this package, imported in its
 ``__init__.py``: a frozen config dataclass (the class's ``Config``), a
-subclass that overrides ``route`` (and at most one loss term), and
+subclass of one family that overrides ``route`` and as few of the family's
+other hooks as it needs (each family's docstring lists them), and
 ``@register("name", label, colour)``; its settings go in ``config.yaml`` under
-``algorithms.<name>`` (docs/runs.md, "Adding an algorithm", has every step).
+``algorithms.<name>`` and its runs in the smoke grid (docs/runs.md, "Adding an
+algorithm", has every step).
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from flax import serialization
 
 from ..agents.bc import BCAgent, BCConfig
 from ..agents.sac import SACAgent, SACConfig
-from ..config import ConfigError, dataclass_from_mapping
+from ..config import ConfigError, dataclass_from_mapping, registry_name
 from ..data.demos import TransitionDataset
 from ..data.replay import ReplayBuffer, sample_symmetric
 from ..runs.learner import Transition
@@ -88,7 +90,8 @@ class Algorithm(ABC):
 
     name: ClassVar[str] = ""
     Config: ClassVar[type]  # its frozen config dataclass (the block ``algorithms.<name>`` of config.yaml)
-    required_config: ClassVar[tuple[str, ...]] = ()  # fields its family reads from every member's Config
+    # Fields a class reads from every subclass's Config; a subclass's own list adds to its bases' lists.
+    required_config: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, spec: LearnerSpec, config):
         self.spec = spec
@@ -147,6 +150,8 @@ def register(name: str, label: str | None = None, colour: str | None = None, **d
     algorithms is ``plots/registry.py``'s choice).
     """
 
+    registry_name("algorithm", name)
+
     def decorate(cls):
         if name in ALGORITHMS:
             raise ValueError(f"algorithm {name!r} registered twice")
@@ -155,11 +160,11 @@ def register(name: str, label: str | None = None, colour: str | None = None, **d
             raise TypeError(f"algorithm {name!r}: {cls.__name__} needs `Config = <its frozen config dataclass>`, "
                             f"the fields of config.yaml's algorithms.{name} block")
         field_names = {f.name for f in fields(config)}
-        absent = [f for f in cls.required_config if f not in field_names]
-        if absent:
-            family = next(c for c in cls.__mro__ if "required_config" in vars(c))
-            raise TypeError(f"algorithm {name!r}: {config.__name__} lacks field(s) {absent}, which every "
-                            f"{family.__name__} reads")
+        for reader in reversed(cls.__mro__):  # the family's list first, then each subclass's additions
+            absent = [f for f in vars(reader).get("required_config", ()) if f not in field_names]
+            if absent:
+                raise TypeError(f"algorithm {name!r}: {config.__name__} lacks field(s) {absent}, which every "
+                                f"{reader.__name__} reads")
         unknown = set(defaults) - field_names
         if unknown:
             raise ValueError(f"algorithm {name!r}: defaults for unknown config fields {sorted(unknown)}")
@@ -202,9 +207,12 @@ class SACLearner(Algorithm):
 
     Subclasses change where transitions go (``route``), their reward
     (``reward``), the demos' rewards (``demo_rewards``), the SAC settings
-    (``learner_settings``), and may add one actor-loss term through an
-    ``agent_class`` with its own ``extra_actor_loss`` and an ``actor_extra``
-    batch.
+    (``learner_settings``), when the actor steps (``update_actor``), the
+    offline buffer's room to grow (``offline_capacity``), and may add one
+    actor-loss term through an ``agent_class`` with its own
+    ``extra_actor_loss`` and an ``actor_extra`` batch (STEER).  The critic's
+    loss has no hook: a critic-side term overrides ``update`` with an agent of
+    its own (PVP).
     """
 
     agent_class: ClassVar[type] = SACAgent
@@ -364,7 +372,8 @@ class BCLearner(Algorithm):
 
     There is no exploration noise to add: an imitation learner runs its best
     guess, and the human corrects it.  Subclasses decide what joins the data
-    (``route``) and with which weight.
+    (``route``, each row with its class label) and what each update fits
+    (``minibatch``: each class's share, as IWR and SIRIUS weight them).
     """
 
     required_config = ("with_demos", "updates_per_step")  # the demos start the data; gradient steps per env step

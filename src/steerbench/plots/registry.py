@@ -27,9 +27,6 @@ import importlib
 from dataclasses import KW_ONLY, dataclass, field
 from pathlib import Path
 
-# A task, algorithm or human model name as config.schema.yaml allows it: the Snakefile's wildcards and the
-# plots' run paths (run_curves.RUN_NAME) both use it.
-NAME = "[a-z][a-z0-9_]*"
 TASK_ORDER = ("lift", "can", "square")  # the order of tasks in every figure and list of runs
 FIG5_ALGORITHMS = ("steer", "steer_no_decay", "hil", "hg_dagger", "rlif")
 FIG10_ALGORITHMS = ("steer", "pvp", "sirius", "iwr")

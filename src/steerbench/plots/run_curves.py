@@ -19,12 +19,13 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from ..analysis.statistics import band_coverage, mean_interval
+from ..config import NAME
 from ..errors import InputError
 from ..provenance import RUN_PROTOCOL
 from .common import finish_figure, note_empty_cell, save_figure, shared_legend
 from .paper_table4 import paper_value
 from .reference import PANEL, ReferenceHumans, resolve_reference
-from .registry import NAME, TASK_ORDER, ordered_tasks, runs_text
+from .registry import TASK_ORDER, ordered_tasks, runs_text
 
 # A run's folder under runs/: task/algorithm/human/seed<n>.
 RUN_NAME = rf"(?P<task>{NAME})/(?P<algorithm>{NAME})/(?P<human>{NAME})/seed(?P<seed>\d+)"

@@ -42,11 +42,14 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import ndtr
 
+from ...config import registry_name
+
 GATES: dict[str, type["Gate"]] = {}
 
 
 def register(name: str):
     """Class decorator: file the gate under its name (docs/architecture.md, "Names")."""
+    registry_name("gate", name)
 
     def add(cls):
         if name in GATES:
