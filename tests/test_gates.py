@@ -136,8 +136,46 @@ def test_fitting_says_when_a_gate_has_nothing_to_fit():
         GATES.pop("fixed_half")
     assert fit["gates"]["fixed_half"]["params"] == {}
     assert [line for line in lines if "nothing was fitted" in line] == [
-        "[fit] fixed_half: declares no shape_params or rate_params, so nothing was fitted: its runs use the "
-        "parameters above, its defaults and config humans.gates.fixed_half"]
+        "[fit] fixed_half: declares no shape_params or rate_params, so nothing was fitted: the parameters above "
+        "are its code defaults, which its runs use under humans.parameters: fitted (under humans.parameters: "
+        "config they use humans.gates.fixed_half)"]
+
+
+def test_a_shape_parameter_without_values_to_search_is_refused_not_left_unfitted():
+    from dataclasses import dataclass
+    from typing import ClassVar
+
+    from steerbench.config import ConfigError, dataclass_from_mapping
+    from steerbench.humans.gates.base import Gate
+    from steerbench.humans.gates.base import register as register_gate
+
+    @register_gate("half_fitted")
+    @dataclass(frozen=True)
+    class HalfFitted(Gate):
+        threshold: float = 0.5
+        width: float = 1.0
+        shape_params: ClassVar[tuple[str, ...]] = ("threshold", "width")
+
+        @classmethod
+        def default_grid(cls):
+            return {"threshold": [0.25, 0.5]}  # no values for width
+
+        def condition(self, sig):
+            return np.ones(len(sig["t"]), dtype=bool)
+
+        def probability(self, sig):
+            return np.full(len(sig["t"]), 0.5)
+
+    try:
+        with pytest.raises(ConfigError, match=r"^humans\.fit\.grids\.half_fitted: gate 'half_fitted' declares "
+                                              r"shape_params \['threshold', 'width'\], but neither its default_grid\(\) "
+                                              r"nor humans\.fit\.grids\.half_fitted gives values for \['width'\]"):
+            dataclass_from_mapping(FitConfig, {"gates": ["half_fitted"]}, "humans.fit")
+        fixed = dataclass_from_mapping(FitConfig, {"gates": ["half_fitted"], "grids": {"half_fitted": {"width": [1.0]}}},
+                                       "humans.fit")
+        assert fixed.grid("half_fitted") == {"threshold": [0.25, 0.5], "width": [1.0]}
+    finally:
+        GATES.pop("half_fitted")
 
 
 def test_the_generating_gate_wins_on_its_own_data():

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from steerbench.data.demos import load_demos, read_env_args
+from steerbench.humans.gates import fitted_gates
 
 pytestmark = pytest.mark.slow  # each test runs Snakemake on a copy of the workflow
 
@@ -173,7 +174,7 @@ def test_humans_dag_fits_table1_and_draws_figures_2_and_4(workdir):
     table = (workdir / "results/lite/figures/table1.csv").read_text()
     assert table.startswith("model,precision,recall,f1,rule_precision") and "synthetic panel" in table
     fitted = json.loads((workdir / "results/lite/humans/fitted.json").read_text())
-    assert set(fitted["gates"]) == {"stagnation", "q_value", "action_diff", "random", "boltzmann", "probit"}
+    assert set(fitted["gates"]) == set(fitted_gates())  # humans.fit.gates: null fits every registered gate
     assert fitted["segment_lengths"]["lengths"] and fitted["provenance"]["git_revision"]
     assert "[panel] lift stage" in (workdir / "results/lite/logs/humans/panel/lift.log").read_text()
     assert not (workdir / "figures").exists()  # only the reproduction rules write figures/

@@ -43,10 +43,11 @@ from ..analysis.onsets import OnsetIndex, rule_counts
 from ..data.interventions import EPISODE_KEY
 from .fitting import FitConfig, Prepared, fit_gate
 from .gates.stagnation import StagnationGate
+from .models import STAGNATION_CANDIDATES
 
 TABLE4 = {"k": 9, "delta": -0.158, "alpha": 0.599, "beta": 0.0}
-CANDIDATES = ("stagnation", "stagnation_long", "stagnation_recall", "stagnation_table4", "stagnation_rates")
-RATE_GRID = {"k": list(range(1, 41)), "delta": [round(-0.5 + 0.02 * i, 2) for i in range(36)]}
+CANDIDATES = ("stagnation", *STAGNATION_CANDIDATES)  # the gate's own fit, then the human models beside it
+RATE_GRID = {**StagnationGate.default_grid(), "k": list(range(1, 41))}  # the gate's grid, k to 40: the panel's patience
 STAGE = ["task", "learner_step"]
 
 

@@ -73,6 +73,13 @@ class FitConfig:
                     raise ValueError(f"fit.grids.{name}: {param!r} is not a shape parameter; expected some of {sorted(allowed)}")
                 if not isinstance(values, (list, tuple)) or not values:
                     raise ValueError(f"fit.grids.{name}.{param}: expected a non-empty list of values")
+        for name in self.gates:  # a shape parameter without values would be left at its default, unfitted
+            missing = [param for param in GATES[name].shape_params if param not in self.grid(name)]
+            if missing:
+                raise ValueError(f"fit.grids.{name}: gate {name!r} declares shape_params "
+                                 f"{list(GATES[name].shape_params)}, but neither its default_grid() nor "
+                                 f"humans.fit.grids.{name} gives values for {missing}; expected a list of values "
+                                 f"to search for each (one value holds it fixed)")
 
     def grid(self, name: str) -> dict[str, list]:
         return {**GATES[name].default_grid(), **(self.grids.get(name) or {})}
@@ -198,8 +205,9 @@ def fit_all(tables: dict[str, pd.DataFrame], config: FitConfig, log=print) -> di
         log(f"[fit] {name}: precision {simulated.precision:.3f} recall {simulated.recall:.3f} f1 {simulated.f1:.3f} "
             f"params {entry['params']}", flush=True)
         if not (GATES[name].shape_params or GATES[name].rate_params):
-            log(f"[fit] {name}: declares no shape_params or rate_params, so nothing was fitted: its runs use the "
-                f"parameters above, its defaults and config humans.gates.{name}", flush=True)
+            log(f"[fit] {name}: declares no shape_params or rate_params, so nothing was fitted: the parameters "
+                f"above are its code defaults, which its runs use under humans.parameters: fitted (under "
+                f"humans.parameters: config they use humans.gates.{name})", flush=True)
         if blind_onsets:
             log(f"[fit] warning: {name} reads {list(GATES[name].signals)}, unknown at {blind_onsets} of "
                 f"{int(everything.index.onsets.sum())} onsets (no learner action logged there); it cannot predict those",
