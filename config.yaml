@@ -231,6 +231,7 @@ algorithms:              # each algorithm's own settings (src/steerbench/algorit
     human_transitions_to_replay: false
   hil:
     interventions_to_offline: true  # HIL-SERL: interventions also join the demo half of each minibatch
+    human_transitions_to_replay: true  # HIL-SERL and Algorithm 1 (false only to diagnose: docs/diagnosis.md)
   hg_dagger:
     with_demos: true
     updates_per_step: 1  # behaviour-cloning gradient steps per env step
@@ -241,10 +242,12 @@ algorithms:              # each algorithm's own settings (src/steerbench/algorit
     task_reward: false   # reward: -1 on the learner's transition that led to a takeover, 0 elsewhere
     penalty: -1.0
     interventions_to_offline: false  # the original keeps one buffer; true: HIL-SERL's copy into the offline half
+    human_transitions_to_replay: true  # as HIL's: the human's steps in the replay buffer too
   rlif_task_reward:
     task_reward: true    # the task reward plus the intervention penalty
     penalty: -1.0
     interventions_to_offline: false
+    human_transitions_to_replay: true
   pvp:                   # reward-free proxy values: Q(s, a_h) -> +1, Q(s, a_novice) -> -1, TD with reward 0
     proxy_weight: 1.0    # beside the TD term (the original's balance)
     demos_as_human: true # the demos join the human buffer (their +1 target only)

@@ -7,12 +7,15 @@ such run to completion (the SIGKILL resume test starts it in a subprocess).
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
+import yaml
 
 from steerbench.agents.bc import BCConfig
 from steerbench.agents.sac import SACConfig
 from steerbench.algorithms import LearnerSettings, LearnerSpec, make_algorithm
+from steerbench.config import algorithm_block_for_task, resolve_scale
 from point_mass import PointMassEnv, point_mass_demos
 from steerbench.runs.loop import InteractiveLoop, RunConfig
 from steerbench.runs.mixture import Decision
@@ -49,12 +52,20 @@ def tiny_learner_settings(**changes) -> LearnerSettings:
     return LearnerSettings(**{**base, **changes})
 
 
+CONFIG = resolve_scale(yaml.safe_load((Path(__file__).resolve().parents[1] / "config.yaml").read_text()), "smoke")
+
+
+def algorithm_settings(name: str) -> dict:
+    """config.yaml's block for ``name`` as a Lift run reads it: the contract test runs each algorithm's own block."""
+    return algorithm_block_for_task(CONFIG, name, "lift")
+
+
 def point_mass_loop(name: str, out_dir, seed: int = 0, config: RunConfig | None = None,
                     learner: LearnerSettings | None = None, log=lambda *_: None):
     config = config or tiny_run_config()
     spec = LearnerSpec.of(learner or tiny_learner_settings(), obs_dim=2, action_dim=1, demos=point_mass_demos(3),
                           seed=seed)
-    algorithm = make_algorithm(name, spec, {})
+    algorithm = make_algorithm(name, spec, algorithm_settings(name))
     return InteractiveLoop(PointMassEnv(), PointMassEnv(), algorithm, ScriptedHuman(), config, out_dir, seed=seed,
                            record={"settings": {"algorithm": name, "seed": seed}}, source="simulated human: scripted",
                            log=log)

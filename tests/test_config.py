@@ -97,10 +97,23 @@ def test_typed_config_errors_name_the_field():
         dataclass_from_mapping(DemoConfig, {"n_episodes": "3"}, "demos")
     with pytest.raises(ConfigError, match=r"demos.noise.action_std: expected a number"):
         dataclass_from_mapping(DemoConfig, {"noise": {"action_std": "big"}}, "demos")
-    with pytest.raises(ConfigError, match=r"noise.wrong_mode_prob: expected a probability"):
+    with pytest.raises(ConfigError, match=r"^demos\.noise\.wrong_mode_prob: expected a probability"):
         dataclass_from_mapping(DemoConfig, {"noise": {"wrong_mode_prob": 2.0}}, "demos")
     with pytest.raises(ConfigError, match="demos.file: source is 'file'"):
         dataclass_from_mapping(DemoConfig, {"source": "file"}, "demos")
+
+
+def test_a_config_s_own_check_is_named_at_the_path_it_was_read_from():
+    from steerbench.algorithms import algorithm_config
+
+    # one config class under two names: the message names the block read, not the class's author's name
+    for name in ("steer", "steer_no_decay"):
+        with pytest.raises(ConfigError, match=rf"^algorithms\.{name}\.decay: expected epsilon in \[0, 1\), got 2\.0$"):
+            algorithm_config(name, {"decay": 2.0})
+    with pytest.raises(ConfigError, match=r"^runs\.sac\.num_min_qs: expected 1\.\.num_qs"):
+        from steerbench.settings_check import runs_block
+
+        runs_block({"sac": {"num_qs": 2, "num_min_qs": 3}})
 
 
 def test_expert_settings_become_typed_configs(config):
@@ -139,8 +152,28 @@ def test_the_humans_block_is_the_code_s_defaults(config):
     humans = config["humans"]
     assert dataclass_from_mapping(PanelConfig, humans["panel"], "humans.panel") == PanelConfig()
     assert dataclass_from_mapping(FitConfig, humans["fit"], "humans.fit") == FitConfig()
+    from steerbench.humans.gates import GATES
+
+    assert set(humans["gates"]) == set(GATES)  # every registered gate's parameters are documented there
     for name, params in humans["gates"].items():
         assert make_gate(name, params) == make_gate(name), name
+
+
+def test_the_algorithms_block_names_every_setting_of_every_registered_algorithm(config):
+    """config.yaml is where a reader looks up what a run used: each algorithm's block lists all its settings,
+    per task for every task where given so, and keeps the values that make a registered variant what it is."""
+    import dataclasses
+
+    from steerbench.algorithms import ALGORITHMS
+
+    blocks = config["algorithms"]
+    assert set(blocks) == set(ALGORITHMS)
+    for name, entry in ALGORITHMS.items():
+        assert set(blocks[name]) == {f.name for f in dataclasses.fields(entry.cls.Config)}, name
+        for key, value in blocks[name].items():
+            if isinstance(value, dict):
+                assert set(value) == set(config["tasks"]), (name, key)
+        assert {key: blocks[name][key] for key in entry.defaults} == entry.defaults, name  # e.g. steer_no_decay: 0
 
 
 # -- the run grid and one run's settings ---------------------------------------------------------
@@ -179,9 +212,14 @@ def test_the_smoke_grid_gives_every_runs_figure_runs_to_draw(config):
 
 
 def test_the_lite_grid_is_the_three_task_grid_then_the_human_model_figures_block(config):
+    """The shipped reproduction's runs; runs of an algorithm or human model added beyond them are the user's."""
     from steerbench.config import run_grid
 
-    runs = run_grid(resolve_scale(config, "lite"))
+    algorithms = {"steer", "steer_no_decay", "hil", "hg_dagger", "hg_dagger_no_offline", "rlif", "rlif_task_reward",
+                  "pvp", "iwr", "sirius"}
+    humans = {"panel", "q_value", "action_diff", "random", "boltzmann", "probit", "perfect_expert", "stagnation",
+              "stagnation_rates"}
+    runs = [r for r in run_grid(resolve_scale(config, "lite")) if r["algorithm"] in algorithms and r["human"] in humans]
     main = [r for r in runs if r["human"] == "stagnation" and r["algorithm"] != "hg_dagger_no_offline"]
     assert {r["algorithm"] for r in main} == {"steer", "steer_no_decay", "hil", "hg_dagger", "rlif", "pvp", "iwr", "sirius"}
     seeds = {task: sorted({r["seed"] for r in main if r["task"] == task}) for task in ("lift", "can", "square")}
@@ -193,8 +231,7 @@ def test_the_lite_grid_is_the_three_task_grid_then_the_human_model_figures_block
     assert {r["task"] for r in rest if r["human"] != "perfect_expert"} == {"lift"}
     assert {(r["task"], r["algorithm"]) for r in rest if r["task"] == "can"} == {
         ("can", "steer"), ("can", "rlif"), ("can", "rlif_task_reward")}
-    assert {r["human"] for r in rest} == {"panel", "q_value", "action_diff", "random", "boltzmann", "probit",
-                                          "perfect_expert", "stagnation", "stagnation_rates"}
+    assert {r["human"] for r in rest} == humans and {r["algorithm"] for r in runs} == algorithms
     # 126 runs for the figures, and 12 for Table 3's sensitivity to how the stagnation human was fitted
     assert {r["algorithm"] for r in rest if r["human"] == "stagnation_rates"} == {"steer", "steer_no_decay",
                                                                                   "hg_dagger", "hil"}
