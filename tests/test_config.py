@@ -110,10 +110,12 @@ def test_a_config_s_own_check_is_named_at_the_path_it_was_read_from():
     for name in ("steer", "steer_no_decay"):
         with pytest.raises(ConfigError, match=rf"^algorithms\.{name}\.decay: expected epsilon in \[0, 1\), got 2\.0$"):
             algorithm_config(name, {"decay": 2.0})
-    with pytest.raises(ConfigError, match=r"^runs\.sac\.num_min_qs: expected 1\.\.num_qs"):
-        from steerbench.settings_check import runs_block
+    from steerbench.settings_check import runs_block
 
+    with pytest.raises(ConfigError, match=r"^runs\.sac\.num_min_qs: expected 1\.\.num_qs"):
         runs_block({"sac": {"num_qs": 2, "num_min_qs": 3}})
+    with pytest.raises(ConfigError, match=r"^runs\.sac\.bc_weight and sac\.bc_decay_steps must be non-negative"):
+        runs_block({"sac": {"bc_weight": -1.0}})  # a check naming two fields: the first one's path in front
 
 
 def test_expert_settings_become_typed_configs(config):

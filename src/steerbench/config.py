@@ -122,11 +122,12 @@ def _located(message: str, where: str, fields: set[str]) -> str:
     config shared by ``steer`` and ``steer_no_decay``), so the name in front
     is replaced by the path it was read from ("experts.sac.num_min_qs: ...").
     """
-    head, sep, rest = message.partition(": ")
-    segments = head.split(".") if sep and " " not in head else []
+    token, space, rest = message.partition(" ")
+    path = token.rstrip(":,")
+    segments = path.split(".")
     for i, segment in enumerate(segments):
         if segment in fields:  # the path from the first field on: "fit.grids.stagnation" -> "grids.stagnation"
-            return f"{where}.{'.'.join(segments[i:])}: {rest}"
+            return f"{where}.{'.'.join(segments[i:])}{token[len(path):]}{space}{rest}"
     return message if message.startswith(where) else f"{where}: {message}"
 
 

@@ -70,6 +70,7 @@ def penalty_return_floor(penalty: float, discount: float) -> float:
 @register("rlif_task_reward", label="RLIF + task reward", colour="#E5B8D3", task_reward=True)
 class RLIF(HIL):
     Config = RLIFConfig
+    required_config = ("task_reward", "penalty")  # the reward it gives, beside HIL's routing switches
 
     def __init__(self, spec, config: RLIFConfig):
         super().__init__(spec, config)
