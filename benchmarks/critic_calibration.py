@@ -1,11 +1,15 @@
 """Does a run's final critic predict the return its training episodes actually got?
 
-For each finished run with a critic that learns the task reward (STEER, STEER w/o decay, HIL; RLIF and PVP
-learn their own rewards, so their Q is on another scale), this loads the run's final critic
-(``final.msgpack``) and its takeover log (``takeovers.parquet``: every training step), and compares, over the
-last third of training, Q(s_t, a_t) at each executed step (mean over the critic ensemble) with the discounted
-return observed from that step: gamma^(L - 1 - t) for an episode of L steps that ended in success (the sparse
-reward is 1 on success, which ends the episode), 0 for one that did not.  The observed return is the
+For each finished run of a learner whose critic learns a reward that the takeover log determines (STEER,
+STEER w/o decay and HIL: the task reward; RLIF: its intervention penalty; RLIF with the task reward: both;
+PVP's proxy values have no observed counterpart), this loads the run's final critic (``final.msgpack``) and
+its takeover log (``takeovers.parquet``: every training step), and compares, over the last third of
+training, Q(s_t, a_t) at each executed step (mean over the critic ensemble) with the discounted return
+observed from that step, sum_k gamma^k r_(t+k) to the episode's end, under the reward the learner itself was
+given: the task reward is 1 on the success that ends an episode; RLIF's penalty (``algorithms.<name>.penalty``)
+is the reward of the learner's step just before a takeover starts (none for a takeover at an episode's first
+step).  An episode cut off by the time limit counts nothing after its last step, so for RLIF the observed
+return near such an end is, if anything, above the true one.  The observed return is the
 learner's and the human's together (the human takes over in those episodes), so for a learner that is worse
 than the mixture a calibrated critic reads *below* it; a critic far above it is optimistic.
 
@@ -26,13 +30,49 @@ import numpy as np
 import pandas as pd
 
 TASK_REWARD_CRITICS = ("steer", "steer_no_decay", "hil")
+PENALTY_CRITICS = ("rlif", "rlif_task_reward")  # their settings say the penalty and whether the task reward stays
+CALIBRATED = TASK_REWARD_CRITICS + PENALTY_CRITICS
 
 
-def observed_returns(log: pd.DataFrame, discount: float) -> np.ndarray:
-    """Per row of a takeover log: the discounted return observed from that step to its episode's end."""
-    length = log.groupby("episode")["t"].transform("max").to_numpy() + 1
-    success = log["episode_success"].to_numpy(bool)
-    return np.where(success, discount ** (length - 1 - log["t"].to_numpy()), 0.0)
+def step_rewards(log: pd.DataFrame, task_reward: bool = True, penalty: float | None = None) -> np.ndarray:
+    """Per row of a whole takeover log (rows in any order): the reward the learner's critic was trained on.
+
+    The task reward is 1 at the last step of an episode that succeeded; ``penalty`` (RLIF's) is the reward
+    of the step just before a takeover starts within the same episode.
+    """
+    ordered = log.reset_index(drop=True).sort_values(["episode", "t"])
+    episode = ordered["episode"].to_numpy()
+    last_of_episode = np.r_[episode[1:] != episode[:-1], True]
+    rewards = (last_of_episode & ordered["episode_success"].to_numpy(bool)).astype(float) * task_reward
+    if penalty is not None:
+        intervening = ordered["intervening"].to_numpy(bool)
+        takeover_next = np.r_[intervening[1:] & ~intervening[:-1] & (episode[1:] == episode[:-1]), False]
+        rewards = rewards + np.where(takeover_next, penalty, 0.0)
+    by_row = np.empty(len(log))
+    by_row[ordered.index.to_numpy()] = rewards
+    return by_row
+
+
+def observed_returns(log: pd.DataFrame, rewards: np.ndarray, discount: float) -> np.ndarray:
+    """Per row of a whole takeover log (any order): sum_k gamma^k r_(t+k) over the rest of its episode."""
+    ordered = log.reset_index(drop=True).sort_values(["episode", "t"])
+    episode, reward = ordered["episode"].to_numpy(), np.asarray(rewards, float)[ordered.index.to_numpy()]
+    returns, following = np.empty(len(log)), 0.0
+    for i in range(len(ordered) - 1, -1, -1):
+        if i == len(ordered) - 1 or episode[i + 1] != episode[i]:
+            following = 0.0
+        following = reward[i] + discount * following
+        returns[i] = following
+    by_row = np.empty(len(log))
+    by_row[ordered.index.to_numpy()] = returns
+    return by_row
+
+
+def learner_rewards(log: pd.DataFrame, algorithm: str, algorithm_settings: dict) -> np.ndarray:
+    """The rewards of :func:`step_rewards` as the run's algorithm defines them."""
+    if algorithm in TASK_REWARD_CRITICS:
+        return step_rewards(log)
+    return step_rewards(log, task_reward=algorithm_settings["task_reward"], penalty=algorithm_settings["penalty"])
 
 
 def final_learner(run_dir: Path, demos_root: Path):
@@ -59,10 +99,12 @@ def final_learner(run_dir: Path, demos_root: Path):
 def calibration(run_dir: Path, demos_root: Path, last_share: float = 1 / 3) -> dict:
     record, policy = final_learner(run_dir, demos_root)
     log = pd.read_parquet(run_dir / "takeovers.parquet")
-    env_step = log["learner_step"] + log["t"]
-    log = log[env_step >= (1 - last_share) * env_step.max()]
     discount = record["settings"]["runs"]["sac"]["discount"]
-    returns = observed_returns(log, discount)
+    rewards = learner_rewards(log, record["algorithm"], record["settings"]["algorithm"])
+    returns = observed_returns(log, rewards, discount)
+    env_step = log["learner_step"] + log["t"]
+    last = (env_step >= (1 - last_share) * env_step.max()).to_numpy()
+    log, returns = log[last], returns[last]
     states = np.stack(log["observation"].to_numpy()).astype(np.float32)
     actions = np.stack(log["executed_action"].to_numpy()).astype(np.float32)
     q = np.asarray(policy.q_values(states, actions)).mean(axis=0)
@@ -86,13 +128,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     rows = []
     for run_dir in sorted(args.runs.glob(f"*/*/{args.human}/seed*")):
-        if run_dir.parent.parent.name not in TASK_REWARD_CRITICS or not (run_dir / "metrics.csv").is_file():
+        if run_dir.parent.parent.name not in CALIBRATED or not (run_dir / "metrics.csv").is_file():
             continue
         rows.append(calibration(run_dir, args.demos_root))
         print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in rows[-1].items()),
               flush=True)
     if not rows:
-        raise SystemExit(f"{args.runs}: no finished run of {list(TASK_REWARD_CRITICS)} under {args.human}")
+        raise SystemExit(f"{args.runs}: no finished run of {list(CALIBRATED)} under {args.human}")
     table = pd.DataFrame(rows)
     if args.out:
         table.to_csv(args.out, index=False, float_format="%.4f")
