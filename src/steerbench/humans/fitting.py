@@ -139,7 +139,7 @@ def fit_gate(name: str, data: Prepared, config: FitConfig) -> GateFit:
     """The best-F1 rule for gate ``name`` on ``data``, and that gate with its rates calibrated by likelihood."""
     base = make_gate(name)
     grid = config.grid(name)
-    params = [p for p in base.shape_params if p in grid]
+    params = list(base.shape_params)  # FitConfig has checked that the grid gives values for each
     best, best_f1 = base, -1.0
     for values in itertools.product(*(grid[p] for p in params)):
         candidate = base.replace(**dict(zip(params, values)))
