@@ -55,17 +55,14 @@ def step_rewards(log: pd.DataFrame, task_reward: bool = True, penalty: float | N
 
 def observed_returns(log: pd.DataFrame, rewards: np.ndarray, discount: float) -> np.ndarray:
     """Per row of a whole takeover log (any order): sum_k gamma^k r_(t+k) over the rest of its episode."""
-    ordered = log.reset_index(drop=True).sort_values(["episode", "t"])
-    episode, reward = ordered["episode"].to_numpy(), np.asarray(rewards, float)[ordered.index.to_numpy()]
-    returns, following = np.empty(len(log)), 0.0
-    for i in range(len(ordered) - 1, -1, -1):
-        if i == len(ordered) - 1 or episode[i + 1] != episode[i]:
-            following = 0.0
-        following = reward[i] + discount * following
-        returns[i] = following
-    by_row = np.empty(len(log))
-    by_row[ordered.index.to_numpy()] = returns
-    return by_row
+    from steerbench.runs.evaluation import discounted_returns
+
+    returns = np.empty(len(log))
+    episodes = log.reset_index(drop=True).groupby("episode")["t"]
+    for _, steps in episodes:
+        rows = steps.sort_values().index.to_numpy()
+        returns[rows] = discounted_returns(np.asarray(rewards, float)[rows], discount)
+    return returns
 
 
 def learner_rewards(log: pd.DataFrame, algorithm: str, algorithm_settings: dict) -> np.ndarray:
