@@ -57,11 +57,11 @@ def observed_returns(log: pd.DataFrame, rewards: np.ndarray, discount: float) ->
     """Per row of a whole takeover log (any order): sum_k gamma^k r_(t+k) over the rest of its episode."""
     from steerbench.runs.evaluation import discounted_returns
 
-    returns = np.empty(len(log))
+    rewards, returns = np.asarray(rewards, float), np.empty(len(log))
     episodes = log.reset_index(drop=True).groupby("episode")["t"]
     for _, steps in episodes:
         rows = steps.sort_values().index.to_numpy()
-        returns[rows] = discounted_returns(np.asarray(rewards, float)[rows], discount)
+        returns[rows] = discounted_returns(rewards[rows], discount)
     return returns
 
 
